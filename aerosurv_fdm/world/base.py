@@ -1,0 +1,73 @@
+"""The World protocol both backends implement, and the truth they expose.
+
+Why: the policy, the sentinel and the evaluation code must run unchanged on the kinematic
+model and on JSBSim. Everything they may read of a world is in `Truth`; everything they may
+do to it is `reset` and `step`.
+
+Conventions: the plane is x = east, y = north, in km, centred on the area centre. Headings
+are mathematical angles in rad (counter-clockwise from +x), so a positive action delta is a
+left turn. Arrays are batched: B episodes, n searchers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Protocol
+
+import numpy as np
+
+
+class Outcome(IntEnum):
+    """How an episode ended (RUNNING while it has not)."""
+
+    RUNNING = 0
+    SUCCESS = 1
+    REACHED = 2
+    ESCAPED = 3
+    TIMEOUT = 4
+
+
+@dataclass
+class Episodes:
+    """What makes episodes differ: the UFV's rim entry and destination angles (rad), one per episode."""
+
+    entry_angle: np.ndarray
+    dest_angle: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.entry_angle)
+
+    def take(self, index: np.ndarray | slice) -> Episodes:
+        return Episodes(self.entry_angle[index], self.dest_angle[index])
+
+
+@dataclass
+class Truth:
+    """The world's state as the sentinel sees it (B episodes, n searchers)."""
+
+    searcher_xy: np.ndarray  # (B, n, 2) km
+    searcher_heading: np.ndarray  # (B, n) rad
+    ufv_xy: np.ndarray  # (B, 2) km
+    ufv_heading: np.ndarray  # (B,) rad
+    dest_xy: np.ndarray  # (B, 2) km
+    entry_xy: np.ndarray  # (B, 2) km
+    t: np.ndarray  # (B,) decision steps taken
+    outcome: np.ndarray  # (B,) int8 Outcome codes
+    radius_km: float  # area radius of this world
+
+    @property
+    def running(self) -> np.ndarray:
+        return self.outcome == Outcome.RUNNING
+
+
+class World(Protocol):
+    """A batch of surveillance episodes that advances one decision step (0.1 h) at a time."""
+
+    def reset(self, episodes: Episodes) -> Truth:
+        """Start one episode per entry of `episodes`; searchers at their mission start."""
+        ...
+
+    def step(self, actions: np.ndarray) -> Truth:
+        """Apply one action index per searcher, shape (B, n); finished episodes ignore theirs."""
+        ...
