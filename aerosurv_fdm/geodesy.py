@@ -1,0 +1,115 @@
+"""The mission's km plane <-> WGS-84 latitude/longitude, and plane headings <-> true courses.
+
+Why: the kinematic model, the policy and the sentinel live on a flat plane (x = east, y = north,
+km, centred on the area centre); JSBSim and MAVLink live on the WGS-84 ellipsoid. This module is
+the one place where the two meet, so both backends and the ground stations agree on where a
+searcher is and where it is going.
+
+The plane is the ENU tangent plane at the reference point (orthographic projection): a point on
+the ellipsoid surface maps to the east/north components of its offset from the reference, and a
+plane point maps back to the ellipsoid point straight below or above it. Altitude is not part of
+the plane; take it from the flight model.
+
+Headings: local true north turns inside a fixed tangent plane (about dlon * sin(lat); 2.7 deg at
+300 km east or west of a 45 deg N centre). `north_rotation` is the plane bearing of local true
+north, clockwise from the plane's +y axis, so that true course = plane course - rotation. A plane
+heading here is the project's math angle: rad counter-clockwise from +x (east).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+WGS84_A = 6378137.0  # semi-major axis, m
+WGS84_F = 1.0 / 298.257223563
+WGS84_B = WGS84_A * (1.0 - WGS84_F)
+WGS84_E2 = WGS84_F * (2.0 - WGS84_F)  # first eccentricity squared
+
+ArrayLike = float | np.ndarray
+
+
+def _ecef(lat_rad: ArrayLike, lon_rad: ArrayLike, h_m: ArrayLike = 0.0) -> np.ndarray:
+    """Geodetic -> ECEF (m), stacked on the last axis."""
+    sin_lat = np.sin(lat_rad)
+    n = WGS84_A / np.sqrt(1.0 - WGS84_E2 * sin_lat**2)
+    cos_lat = np.cos(lat_rad)
+    return np.stack(
+        np.broadcast_arrays(
+            (n + h_m) * cos_lat * np.cos(lon_rad),
+            (n + h_m) * cos_lat * np.sin(lon_rad),
+            (n * (1.0 - WGS84_E2) + h_m) * sin_lat,
+        ),
+        axis=-1,
+    )
+
+
+def _geodetic(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """ECEF (m, last axis) -> geodetic latitude and longitude (rad); Bowring's method, sub-mm at h ~ 0."""
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+    r = np.hypot(x, y)
+    ep2 = (WGS84_A**2 - WGS84_B**2) / WGS84_B**2
+    beta = np.arctan2(WGS84_A * z, WGS84_B * r)
+    lat = np.arctan2(z + ep2 * WGS84_B * np.sin(beta) ** 3, r - WGS84_E2 * WGS84_A * np.cos(beta) ** 3)
+    return lat, np.arctan2(y, x)
+
+
+def _local_north(lat_rad: ArrayLike, lon_rad: ArrayLike) -> np.ndarray:
+    """Unit vector of local true north in ECEF."""
+    return np.stack(
+        np.broadcast_arrays(
+            -np.sin(lat_rad) * np.cos(lon_rad), -np.sin(lat_rad) * np.sin(lon_rad), np.cos(lat_rad)
+        ),
+        axis=-1,
+    )
+
+
+def wrap_pi(angle: ArrayLike) -> ArrayLike:
+    """Angle wrapped into [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class LocalFrame:
+    """ENU tangent plane at a reference point; every method is vectorised over numpy arrays."""
+
+    def __init__(self, ref_lat_deg: float, ref_lon_deg: float) -> None:
+        self.ref_lat_deg = float(ref_lat_deg)
+        self.ref_lon_deg = float(ref_lon_deg)
+        lat, lon = np.radians(self.ref_lat_deg), np.radians(self.ref_lon_deg)
+        self._origin = _ecef(lat, lon)
+        self._east = np.array([-np.sin(lon), np.cos(lon), 0.0])
+        self._north = _local_north(lat, lon)
+        self._up = np.cross(self._east, self._north)
+
+    def to_plane(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Geodetic latitude/longitude (deg) of a surface point -> plane (x_km east, y_km north)."""
+        d = _ecef(np.radians(lat_deg), np.radians(lon_deg)) - self._origin
+        return d @ self._east / 1000.0, d @ self._north / 1000.0
+
+    def to_geodetic(self, x_km: ArrayLike, y_km: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Plane point (km) -> geodetic latitude/longitude (deg) of the ellipsoid point along the plane normal."""
+        x_m, y_m = np.asarray(x_km, dtype=float) * 1000.0, np.asarray(y_km, dtype=float) * 1000.0
+        p = self._origin + x_m[..., None] * self._east + y_m[..., None] * self._north
+        # Solve |p + u*up|_ellipsoid = 1 for the root nearest the plane (u <= 0 for |x, y| > 0).
+        w = np.array([1.0 / WGS84_A**2, 1.0 / WGS84_A**2, 1.0 / WGS84_B**2])
+        qa = np.sum(w * self._up**2)
+        qb = 2.0 * np.sum(w * p * self._up, axis=-1)
+        qc = np.sum(w * p**2, axis=-1) - 1.0
+        u = (-qb + np.sqrt(qb**2 - 4.0 * qa * qc)) / (2.0 * qa)
+        lat, lon = _geodetic(p + u[..., None] * self._up)
+        return np.degrees(lat), np.degrees(lon)
+
+    def north_rotation(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
+        """Plane bearing (rad, clockwise from +y) of local true north at a point; true = plane - this."""
+        north = _local_north(np.radians(lat_deg), np.radians(lon_deg))
+        return np.arctan2(north @ self._east, north @ self._north)
+
+    def true_course_deg(self, heading_rad: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
+        """Plane math heading (rad CCW from east) at a point -> true course (deg clockwise from north, [0, 360))."""
+        plane_course = np.pi / 2.0 - np.asarray(heading_rad)
+        course = np.degrees(plane_course - self.north_rotation(lat_deg, lon_deg)) % 360.0
+        return np.where(course >= 360.0, 0.0, course)  # -1e-15 % 360 rounds to 360
+
+    def plane_heading(self, course_deg: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
+        """True course (deg) at a point -> plane math heading (rad CCW from east, [-pi, pi))."""
+        plane_course = np.radians(course_deg) + self.north_rotation(lat_deg, lon_deg)
+        return wrap_pi(np.pi / 2.0 - plane_course)
