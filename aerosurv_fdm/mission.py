@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
@@ -26,7 +27,7 @@ MISSIONS_DIR = Path(__file__).resolve().parents[1] / "missions"
 DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
 
 
-class MissionError(ValueError):
+class MissionError(AerosurvError, ValueError):
     """A mission that cannot be run, with the place and the fix in the message."""
 
 
@@ -48,6 +49,9 @@ class SearcherConfig:
         [], doc="explicit start positions [[x, y], ...]; empty = ring layout"
     )
     headings_deg: tuple[float, ...] = param([], doc="explicit start headings (start_heading: explicit)")
+    turn: str = param("instant", choices=("instant", "arc"), doc="instant heading change, or roll-in + arc")
+    turn_bank_deg: float = param(30.0, lo=1.0, hi=80.0, doc="bank of the arc turn model")
+    turn_delay_s: float = param(2.0, lo=0.0, hi=60.0, doc="roll-in delay of the arc turn model")
 
 
 @dataclass(frozen=True)

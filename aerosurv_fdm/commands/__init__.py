@@ -1,0 +1,1 @@
+"""One module per `aerosurv` subcommand, each with `register(subparsers)`."""

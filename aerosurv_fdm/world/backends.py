@@ -1,0 +1,16 @@
+"""Choosing a world backend by name, so the CLI and tools never import a backend they do not use."""
+
+from __future__ import annotations
+
+from aerosurv_fdm.world.base import World
+
+BACKENDS = ("kinematic", "jsbsim")
+
+
+def make_world(mission, backend: str = "kinematic", radius_km: float | None = None) -> World:  # noqa: ANN001
+    """A fresh world of the named backend for `mission` (optionally in another area radius)."""
+    if backend == "kinematic":
+        from aerosurv_fdm.world.kinematic import KinematicWorld
+
+        return KinematicWorld(mission, radius_km)
+    raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
