@@ -10,12 +10,16 @@ large one's) and clipped to [0, 1]; angles are wrapped to [-pi, pi) and mapped t
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from aerosurv_fdm.world.base import Truth
 from aerosurv_fdm.world.physics import wrap
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 
 def state_size(condition: int, n_searchers: int) -> int:
@@ -74,5 +78,5 @@ class Sentinel:
                 states[..., 2] * 2 * np.pi - np.pi)
 
     @classmethod
-    def for_mission(cls, mission) -> Sentinel:  # noqa: ANN001 - Mission
+    def for_mission(cls, mission: Mission) -> Sentinel:
         return cls(mission.state.condition, mission.searchers.count, mission.state.distance_scale_km)

@@ -50,11 +50,11 @@ def emit(args: argparse.Namespace, result: dict[str, Any], text: str) -> None:
 def rates_table(rows: dict[str, dict[str, Any]]) -> str:
     """A readable table of outcome rates, one row per policy or backend."""
     cols = ("success_rate", "reached_rate", "escaped_rate", "timeout_rate", "mean_steps", "episodes_per_s")
-    head = f"{'':<12}" + "".join(f"{c.replace('_rate', ''):>12}" for c in cols)
+    head = f"{'':<12}" + "".join(f"{c.replace('_rate', ''):>15}" for c in cols)
     lines = [head]
     for name, r in rows.items():
         cells = "".join(
-            f"{100 * r[c]:>11.2f}%" if c.endswith("_rate") else f"{r[c]:>12,.1f}" for c in cols
+            f"{100 * r[c]:>14.2f}%" if c.endswith("_rate") else f"{r[c]:>15,.1f}" for c in cols
         )
         lines.append(f"{name:<12}{cells}")
     return "\n".join(lines)

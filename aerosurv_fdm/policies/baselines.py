@@ -6,9 +6,14 @@ learned policy does), converted back to geometry in the host searcher's own fram
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from aerosurv_fdm.sentinel import Sentinel
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 
 def closest_action(bearing: np.ndarray, deltas: np.ndarray) -> np.ndarray:
@@ -20,7 +25,7 @@ def closest_action(bearing: np.ndarray, deltas: np.ndarray) -> np.ndarray:
 class RandomPolicy:
     """Uniform over the actions: the paper's untrained searchers."""
 
-    def __init__(self, mission) -> None:  # noqa: ANN001 - Mission
+    def __init__(self, mission: Mission) -> None:
         self.n_actions = len(mission.actions.deltas_deg)
 
     def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -30,7 +35,7 @@ class RandomPolicy:
 class PursuitPolicy:
     """Turn toward the UFV's current position."""
 
-    def __init__(self, mission) -> None:  # noqa: ANN001 - Mission
+    def __init__(self, mission: Mission) -> None:
         self.sentinel = Sentinel.for_mission(mission)
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
 
@@ -46,7 +51,7 @@ class InterceptPolicy:
     closest point of the UFV's predicted ray ahead of it.
     """
 
-    def __init__(self, mission) -> None:  # noqa: ANN001 - Mission
+    def __init__(self, mission: Mission) -> None:
         self.sentinel = Sentinel.for_mission(mission)
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         self.v_s = mission.searchers.speed_kmh
@@ -64,7 +69,7 @@ class InterceptPolicy:
         return closest_action(aim, self.deltas)
 
 
-def intercept_time(px, py, vx, vy, v_s: float, r: float) -> np.ndarray:  # noqa: ANN001 - arrays
+def intercept_time(px, py, vx, vy, v_s: float, r: float) -> np.ndarray:
     """Smallest non-negative root of |p + v tau| = v_s tau + r (NaN where none exists)."""
     a = vx * vx + vy * vy - v_s * v_s
     b = 2.0 * (px * vx + py * vy - v_s * r)

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.baselines import BASELINES
 
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
-def make_policy(spec: str, mission, greedy: bool = False) -> Policy:  # noqa: ANN001 - Mission
+
+def make_policy(spec: str, mission: Mission, greedy: bool = False) -> Policy:
     """`random`, `pursuit`, `intercept`, or the path of a training run or checkpoint."""
     if spec in BASELINES:
         return BASELINES[spec](mission)

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from aerosurv_fdm.world.base import World
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 BACKENDS = ("kinematic", "jsbsim")
 
 
-def make_world(mission, backend: str = "kinematic", radius_km: float | None = None) -> World:  # noqa: ANN001
+def make_world(mission: Mission, backend: str = "kinematic", radius_km: float | None = None) -> World:
     """A fresh world of the named backend for `mission` (optionally in another area radius)."""
     if backend == "kinematic":
         from aerosurv_fdm.world.kinematic import KinematicWorld

@@ -6,9 +6,14 @@ seed, so the draw lives in one place and depends only on the mission and a gener
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from aerosurv_fdm.world.base import Episodes
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 STREAMS = ("episodes", "policy", "jsbsim", "spare")
 
@@ -24,7 +29,7 @@ def draw_episodes(gen: np.random.Generator, n: int) -> Episodes:
     return Episodes(entry_angle=angles[:, 0].copy(), dest_angle=angles[:, 1].copy())
 
 
-def searcher_start(mission) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001 - Mission
+def searcher_start(mission: Mission) -> tuple[np.ndarray, np.ndarray]:
     """Start positions (n, 2) km and headings (n,) rad: a ring (default) or explicit."""
     s = mission.searchers
     if s.positions_km:

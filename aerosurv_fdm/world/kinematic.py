@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth
 from aerosurv_fdm.world.episodes import searcher_start
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 
 class KinematicWorld:
@@ -16,7 +21,7 @@ class KinematicWorld:
     the world's live state: copy what you want to keep across steps.
     """
 
-    def __init__(self, mission, radius_km: float | None = None) -> None:  # noqa: ANN001 - Mission
+    def __init__(self, mission: Mission, radius_km: float | None = None) -> None:
         self.mission = mission
         self.params = physics.pack(mission, radius_km)
         self.radius_km = float(self.params[physics.RADIUS])

@@ -12,11 +12,15 @@ the constants below. Arrays: B episodes, n searchers; km, rad, math angles (CCW 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from aerosurv_fdm.world.base import Outcome
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 # indices into the packed physics array
 SEARCHER_STEP = 0
@@ -50,7 +54,7 @@ TIMEOUT = int(Outcome.TIMEOUT)
 G_MS2 = 9.80665
 
 
-def pack(mission, radius_km: float | None = None) -> np.ndarray:  # noqa: ANN001 - Mission (import cycle)
+def pack(mission: Mission, radius_km: float | None = None) -> np.ndarray:
     """The mission's physics as the float64 array the kernels read."""
     p = np.zeros(N_PARAMS)
     s, u, d, f = mission.searchers, mission.ufv, mission.detection, mission.failures
