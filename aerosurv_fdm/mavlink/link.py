@@ -1,0 +1,382 @@
+"""The project's only door to pymavlink: frame encoding, robust parsing, signing and UDP links.
+
+Why one module: pymavlink's defaults are unsafe for a receiver (non-robust parsing on a raw
+`MAVLink` object, a signature check that stores the stream timestamp before comparing the
+HMAC, so one forged frame locks out the real key holder, parser state carried across UDP
+datagrams). Wrapping it here fixes each once and keeps every other module free of its API.
+
+Messages are pymavlink message objects; other modules only read their attributes and
+`get_type()`, and build frames through `Codec.encode(NAME, **fields)`.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ["MAVLINK20"] = "1"  # before the dialect import: MAVLink 2 framing and signing
+
+import hashlib  # noqa: E402
+import hmac  # noqa: E402
+import ipaddress  # noqa: E402
+import select  # noqa: E402
+import socket  # noqa: E402
+import struct  # noqa: E402
+import time  # noqa: E402
+from collections import Counter, deque  # noqa: E402
+from collections.abc import Iterable  # noqa: E402
+from typing import Any, Protocol  # noqa: E402
+
+from pymavlink.dialects.v20 import ardupilotmega as _mav  # noqa: E402
+
+Message = Any  # a pymavlink message object; typed loosely so no other module needs pymavlink
+
+# --- constants the rest of the package uses ------------------------------------------------------
+TYPE_FIXED_WING = _mav.MAV_TYPE_FIXED_WING
+TYPE_GCS = _mav.MAV_TYPE_GCS
+AUTOPILOT_ARDUPILOTMEGA = _mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+AUTOPILOT_INVALID = _mav.MAV_AUTOPILOT_INVALID
+STATE_ACTIVE = _mav.MAV_STATE_ACTIVE
+MODE_FLAG_CUSTOM = _mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+MODE_FLAG_ARMED = _mav.MAV_MODE_FLAG_SAFETY_ARMED
+MODE_FLAG_STABILIZE = _mav.MAV_MODE_FLAG_STABILIZE_ENABLED
+MODE_FLAG_GUIDED = _mav.MAV_MODE_FLAG_GUIDED_ENABLED
+FRAME_GLOBAL = _mav.MAV_FRAME_GLOBAL
+FRAME_GLOBAL_RELATIVE_ALT = _mav.MAV_FRAME_GLOBAL_RELATIVE_ALT
+FRAME_GLOBAL_INT = _mav.MAV_FRAME_GLOBAL_INT
+FRAME_GLOBAL_RELATIVE_ALT_INT = _mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+
+CMD_DO_SET_MODE = _mav.MAV_CMD_DO_SET_MODE
+CMD_DO_REPOSITION = _mav.MAV_CMD_DO_REPOSITION
+CMD_GUIDED_CHANGE_HEADING = _mav.MAV_CMD_GUIDED_CHANGE_HEADING
+CMD_REQUEST_MESSAGE = _mav.MAV_CMD_REQUEST_MESSAGE
+CMD_GET_HOME_POSITION = _mav.MAV_CMD_GET_HOME_POSITION
+CMD_REQUEST_AUTOPILOT_CAPABILITIES = _mav.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
+CMD_REQUEST_PROTOCOL_VERSION = _mav.MAV_CMD_REQUEST_PROTOCOL_VERSION
+REPOSITION_FLAG_CHANGE_MODE = _mav.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
+
+RESULT_ACCEPTED = _mav.MAV_RESULT_ACCEPTED
+RESULT_DENIED = _mav.MAV_RESULT_DENIED
+RESULT_UNSUPPORTED = _mav.MAV_RESULT_UNSUPPORTED
+RESULT_FAILED = _mav.MAV_RESULT_FAILED
+RESULT_TEMPORARILY_REJECTED = _mav.MAV_RESULT_TEMPORARILY_REJECTED
+
+MSG_ID_SET_MODE = _mav.MAVLINK_MSG_ID_SET_MODE
+MSG_ID_AUTOPILOT_VERSION = _mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION
+MSG_ID_HOME_POSITION = _mav.MAVLINK_MSG_ID_HOME_POSITION
+CAPABILITIES = (
+    _mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    | _mav.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    | _mav.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+)
+SENSORS_PRESENT = (
+    _mav.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    | _mav.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+    | _mav.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+    | _mav.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
+    | _mav.MAV_SYS_STATUS_SENSOR_GPS
+    | _mav.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | _mav.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | _mav.MAV_SYS_STATUS_SENSOR_YAW_POSITION
+    | _mav.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+    | _mav.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+    | _mav.MAV_SYS_STATUS_AHRS
+    | _mav.MAV_SYS_STATUS_GEOFENCE
+    | _mav.MAV_SYS_STATUS_PREARM_CHECK
+)
+ADSB_ALTITUDE_GEOMETRIC = _mav.ADSB_ALTITUDE_TYPE_GEOMETRIC
+ADSB_EMITTER_UAV = _mav.ADSB_EMITTER_TYPE_UAV
+ADSB_FLAGS = (
+    _mav.ADSB_FLAGS_VALID_COORDS
+    | _mav.ADSB_FLAGS_VALID_ALTITUDE
+    | _mav.ADSB_FLAGS_VALID_HEADING
+    | _mav.ADSB_FLAGS_VALID_VELOCITY
+    | _mav.ADSB_FLAGS_VALID_CALLSIGN
+    | _mav.ADSB_FLAGS_SIMULATED
+)
+GPS_FIX_3D = _mav.GPS_FIX_TYPE_3D_FIX
+PARAM_TYPE_REAL32 = _mav.MAV_PARAM_TYPE_REAL32
+
+SIGNED_FLAG = _mav.MAVLINK_IFLAG_SIGNED
+SIGNING_EPOCH_S = 1420070400  # 2015-01-01T00:00:00Z, the origin of signing timestamps
+UNSIGNED_OK = frozenset({"HEARTBEAT", "RADIO_STATUS"})  # harmless ids accepted without a signature
+
+
+class LinkError(RuntimeError):
+    """A connection string or link that cannot be used, with what to change."""
+
+
+def message_id(name: str) -> int:
+    """MAVLink id of a message name ('HEARTBEAT' -> 0)."""
+    return getattr(_mav, f"MAVLINK_MSG_ID_{name}")
+
+
+def command_name(command: int) -> str:
+    """'MAV_CMD_...' name of a command id, or its number."""
+    entry = _mav.enums["MAV_CMD"].get(command)
+    return entry.name if entry else str(command)
+
+
+def signing_timestamp(now_s: float | None = None) -> int:
+    """Signing timestamp (10 us units since 2015) for a wall-clock time."""
+    return int(((time.time() if now_s is None else now_s) - SIGNING_EPOCH_S) * 100_000)
+
+
+def _message_class(name: str) -> type:
+    return _mav.mavlink_map[message_id(name)]
+
+
+class Codec:
+    """Frame encoder of one (system, component): its own sequence counter, optional signing."""
+
+    def __init__(self, sysid: int, compid: int, key: bytes | None = None, link_id: int = 0) -> None:
+        self.sysid, self.compid = sysid, compid
+        self._mav = _mav.MAVLink(None, sysid, compid)
+        if key is not None:
+            self._mav.signing.secret_key = key
+            self._mav.signing.link_id = link_id
+            self._mav.signing.timestamp = signing_timestamp()
+            self._mav.signing.sign_outgoing = True
+
+    def encode(self, name: str, **fields: Any) -> bytes:
+        """One frame of message `name`; raises ValueError for field values the wire cannot carry."""
+        msg = _message_class(name)(**fields)
+        try:
+            frame = msg.pack(self._mav)
+        except struct.error as exc:
+            raise ValueError(f"{name}: field out of range: {exc}") from None
+        self._mav.seq = (self._mav.seq + 1) % 256
+        return frame
+
+
+class _VerifiedMAVLink(_mav.MAVLink):
+    """pymavlink's MAVLink with the signature check done in the safe order (HMAC, then timestamp)."""
+
+    sig_failure = "bad_signature"
+
+    def check_signature(self, msgbuf: bytearray, srcSystem: int, srcComponent: int) -> bool:  # noqa: N803
+        key = self.signing.secret_key
+        digest = hashlib.sha256(key + bytes(msgbuf[:-6])).digest()[:6]
+        if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
+            self.sig_failure = "bad_signature"
+            return False
+        tlow, thigh = struct.unpack("<IH", bytes(msgbuf[-12:-6]))
+        stamp = tlow + (thigh << 32)
+        stream = (msgbuf[-13], srcSystem, srcComponent)
+        last = self.signing.stream_timestamps.get(stream)
+        if last is not None and stamp <= last:
+            self.sig_failure = "replayed"
+            return False
+        if last is None and stamp + 60 * 100_000 < self.signing.timestamp:
+            self.sig_failure = "stale_stream"  # a new stream more than a minute in the past
+            return False
+        self.signing.stream_timestamps[stream] = stamp
+        self.signing.timestamp = max(self.signing.timestamp, stamp)
+        return True
+
+
+def _reason(bad: Message, sig_failure: str) -> str:
+    """Counter name for a BAD_DATA object."""
+    text = str(bad.reason)
+    if "signature" in text:
+        data = bytes(bad.data)
+        signed = len(data) > 2 and data[0] == 0xFD and data[2] & SIGNED_FLAG
+        return sig_failure if signed else "unsigned_rejected"
+    if "prefix" in text:
+        return "garbage"
+    if "CRC" in text:
+        return "bad_crc"
+    if "incompat" in text:
+        return "bad_flags"
+    return "bad_frame"
+
+
+class Parser:
+    """Decodes datagrams into good messages; every other input is counted, never raised.
+
+    Each datagram is parsed on its own (a truncated frame cannot swallow the next datagram's
+    first frame); with a key, only signed frames that pass the HMAC-first check are returned,
+    except the harmless ids in `unsigned_ok`.
+    """
+
+    def __init__(self, key: bytes | None = None, unsigned_ok: Iterable[str] = UNSIGNED_OK) -> None:
+        self._mav = _VerifiedMAVLink(None)
+        self._mav.robust_parsing = True
+        self.stats: Counter[str] = Counter()
+        self.signing = key is not None
+        if key is not None:
+            allowed = frozenset(message_id(name) for name in unsigned_ok)
+            self._mav.signing.secret_key = key
+            self._mav.signing.timestamp = signing_timestamp()
+            self._mav.signing.allow_unsigned_callback = lambda _mav_obj, msgid: msgid in allowed
+
+    def _reset(self) -> None:
+        self._mav.buf = bytearray()
+        self._mav.buf_index = 0
+        self._mav.expected_length = _mav.HEADER_LEN_V1 + 2
+
+    def feed(self, datagram: bytes) -> list[Message]:
+        """Good messages in one datagram (zero or more frames)."""
+        self._reset()
+        try:
+            decoded = self._mav.parse_buffer(datagram) or []
+        except Exception:  # noqa: BLE001 - a receiver must survive any input
+            self.stats["parser_exception"] += 1
+            decoded = []
+        if self._mav.buf_len() > 0:
+            self.stats["truncated"] += 1
+        self._reset()
+        good = []
+        for msg in decoded:
+            kind = msg.get_type()
+            if kind == "BAD_DATA":
+                self.stats[_reason(msg, self._mav.sig_failure)] += 1
+            elif kind.startswith("UNKNOWN"):
+                self.stats["unknown_id"] += 1
+            else:
+                if self.signing and getattr(msg, "_signed", False) is False:
+                    self.stats["unsigned_accepted"] += 1
+                good.append(msg)
+        return good
+
+
+def frame_bytes(msg: Message) -> bytes:
+    """The raw frame a decoded message came from (for tlogs)."""
+    return bytes(msg.get_msgbuf())
+
+
+def is_signed(msg: Message) -> bool:
+    """True if the frame carried a signature that verified."""
+    return bool(getattr(msg, "_signed", False))
+
+
+# --- transports ------------------------------------------------------------------------------------
+
+
+class Transport(Protocol):
+    """A datagram link: whole frames in, whole frames out."""
+
+    def send(self, data: bytes) -> None: ...
+
+    def recv(self, timeout: float = 0.0) -> list[bytes]: ...
+
+    def close(self) -> None: ...
+
+
+def _parse_url(url: str) -> tuple[str, str, int]:
+    kind, _, rest = url.partition(":")
+    host, _, port = rest.rpartition(":")
+    if kind not in ("udpin", "udpout") or not host or not port.isdigit():
+        raise LinkError(f"{url!r}: expected udpin:127.0.0.1:PORT or udpout:127.0.0.1:PORT")
+    if host == "localhost":
+        host = "127.0.0.1"
+    try:
+        loopback = ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        loopback = False
+    if not loopback:
+        raise LinkError(f"{url!r}: only loopback addresses (127.0.0.1) are allowed")
+    port_no = int(port)
+    if not 0 <= port_no <= 65535:
+        raise LinkError(f"{url!r}: port out of range")
+    return kind, host, port_no
+
+
+class UdpLink:
+    """`udpin:HOST:PORT` binds and answers every peer it has heard; `udpout:HOST:PORT` sends there.
+
+    Send errors (nobody listening yet) are counted, not raised: a GCS may come and go.
+    """
+
+    MAX_PEERS = 8
+
+    def __init__(self, url: str) -> None:
+        self.url = url
+        kind, host, port = _parse_url(url)
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        self._sock.setblocking(False)
+        self._peers: deque[tuple[str, int]] = deque(maxlen=self.MAX_PEERS)
+        self.send_errors = 0
+        self.bytes_sent = 0
+        if kind == "udpin":
+            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            try:
+                self._sock.bind((host, port))
+            except OSError as exc:
+                self._sock.close()
+                raise LinkError(f"{url}: cannot bind: {exc}") from None
+        else:
+            self._sock.bind(("127.0.0.1", 0))
+            self._peers.append((host, port))
+        self.fixed = kind == "udpout"
+
+    @property
+    def local_port(self) -> int:
+        return self._sock.getsockname()[1]
+
+    def send(self, data: bytes) -> None:
+        for peer in self._peers:
+            try:
+                self._sock.sendto(data, peer)
+                self.bytes_sent += len(data)
+            except OSError:
+                self.send_errors += 1
+
+    def recv(self, timeout: float = 0.0) -> list[bytes]:
+        """Every datagram waiting, after waiting at most `timeout` s for the first."""
+        if timeout > 0:
+            ready, _, _ = select.select([self._sock], [], [], timeout)
+            if not ready:
+                return []
+        out = []
+        for _ in range(4096):
+            try:
+                data, peer = self._sock.recvfrom(65535)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:
+                self.send_errors += 1  # ICMP port unreachable from an earlier send
+                continue
+            if not self.fixed and peer not in self._peers:
+                self._peers.append(peer)
+            out.append(data)
+        return out
+
+    def fileno(self) -> int:
+        return self._sock.fileno()
+
+    def close(self) -> None:
+        self._sock.close()
+
+
+class MemoryLink:
+    """One end of an in-process datagram pipe (see `memory_pair`); never blocks."""
+
+    def __init__(self, inbox: deque[bytes], outbox: deque[bytes]) -> None:
+        self._inbox, self._outbox = inbox, outbox
+        self.bytes_sent = 0
+
+    def send(self, data: bytes) -> None:
+        self._outbox.append(data)
+        self.bytes_sent += len(data)
+
+    def recv(self, timeout: float = 0.0) -> list[bytes]:
+        out = list(self._inbox)
+        self._inbox.clear()
+        return out
+
+    def close(self) -> None:
+        self._inbox.clear()
+
+
+def memory_pair() -> tuple[MemoryLink, MemoryLink]:
+    """Two connected in-process links (fleet side, pilot side)."""
+    a_to_b: deque[bytes] = deque()
+    b_to_a: deque[bytes] = deque()
+    return MemoryLink(b_to_a, a_to_b), MemoryLink(a_to_b, b_to_a)
+
+
+def open_link(url: str) -> UdpLink:
+    """A UDP link from a connection string (loopback only)."""
+    return UdpLink(url)
