@@ -9,16 +9,23 @@ from aerosurv_fdm.fields import param
 
 @dataclass(frozen=True)
 class JsbsimConfig:
-    """Aircraft, autopilot and geodesy settings for the JSBSim backend."""
+    """Aircraft, autopilot, detection and geodesy settings for the JSBSim backend."""
 
-    aircraft: str = param("OV10", doc="JSBSim aircraft model flown by every searcher")
+    aircraft: str = param("ov10", choices=("ov10", "t6texan2"), doc="searcher configuration in aircraft/")
     altitude_m: float = param(4000.0, lo=3000.0, hi=4000.0, doc="cruise altitude AMSL")
-    rate_hz: float = param(60.0, lo=10.0, hi=1200.0, doc="JSBSim integration rate (dt = 1/rate)")
-    autopilot_hz: float = param(20.0, lo=1.0, hi=1200.0, doc="rate the heading autopilot runs at")
+    rate_hz: float = param(20.0, lo=10.0, hi=1200.0, doc="JSBSim integration rate (dt = 1/rate); 20 Hz is "
+                           "within 10 m of 60 Hz per 0.1 h leg (docs/sim-to-sim.md)")
+    autopilot_hz: float = param(10.0, lo=1.0, hi=1200.0, doc="rate the autopilot runs at; divides rate_hz")
     bank_limit_deg: float = param(30.0, lo=5.0, hi=60.0, doc="bank command limit")
     bank_slew_deg_s: float = param(15.0, lo=1.0, hi=90.0, doc="bank command slew-rate limit")
-    detection_hz: float = param(1.0, lo=1.0, hi=60.0, doc="how often detection is checked along the flight")
+    detection_hz: float = param(1.0, lo=1.0, hi=60.0, doc="how often searcher positions are sampled in flight")
+    detection_rule: str = param(
+        "along_flight",
+        choices=("along_flight", "decision_points"),
+        doc="along_flight: simultaneous searcher/UFV positions at every sample; decision_points: the "
+        "kinematic point rule applied to the JSBSim positions at decision steps (isolates flight dynamics)",
+    )
     ref_lat_deg: float = param(45.0, lo=-80.0, hi=80.0, doc="geodetic latitude of the area centre")
     ref_lon_deg: float = param(10.0, lo=-180.0, hi=180.0, doc="longitude of the area centre")
-    wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0, doc="steady wind speed")
+    wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0, doc="steady wind speed (set before the trim, never stepped)")
     wind_from_deg: float = param(0.0, lo=0.0, hi=360.0, doc="direction the wind blows from (true)")

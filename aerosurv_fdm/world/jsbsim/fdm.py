@@ -1,0 +1,190 @@
+"""One searcher aircraft in JSBSim: loaded, engines running, fuel frozen, trimmed at cruise, guarded.
+
+Why: every JSBSim pitfall the project met lives here once (see aircraft/README.md): dt set
+before the model is loaded (FCS filters cache it), geodetic latitude, turbine engines started
+after `run_ic`, `fuel_freeze` (feed tanks otherwise run dry within 1-1.6 h), a failed trim
+raised as a `FlightError`, and guards because JSBSim happily flies an aircraft through the
+ground. The gear is retracted (the OV10 cannot trim at 300 km/h with it down). Hot-path
+properties are cached `FGPropertyNode`s (a dict lookup per read otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import jsbsim
+import yaml
+
+from aerosurv_fdm.world.jsbsim.errors import FlightError
+
+AIRCRAFT_DIR = Path(__file__).resolve().parents[3] / "aircraft"
+FT = 0.3048
+KT = 1852.0 / 3600.0
+SPOOL_UP_S = 2.0
+
+jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on stdout (it would corrupt --json output)
+
+
+@dataclass(frozen=True)
+class AircraftSpec:
+    """A searcher configuration from aircraft/<name>.yaml: which shipped model and its limits."""
+
+    name: str
+    model: str
+    throttle_start: float
+    stall_guard_tas_ms: float
+
+    @classmethod
+    def load(cls, name: str) -> AircraftSpec:
+        """Read aircraft/<name>.yaml; unknown or missing keys are errors, not silently defaulted."""
+        path = AIRCRAFT_DIR / f"{name}.yaml"
+        if not path.is_file():
+            known = sorted(p.stem for p in AIRCRAFT_DIR.glob("*.yaml"))
+            raise ValueError(f"no aircraft configuration {path.name} in aircraft/; known: {known}")
+        data = yaml.safe_load(path.read_text())
+        keys = {f.name for f in fields(cls)} - {"name"}
+        if set(data) != keys:
+            raise ValueError(f"{path.name}: expected keys {sorted(keys)}, got {sorted(data)}")
+        return cls(name=name, **data)
+
+
+class Props:
+    """Cached property nodes of one FDM: reads and writes cost ~0.03 us instead of ~0.2 us."""
+
+    def __init__(self, fdm: jsbsim.FGFDMExec, n_engines: int) -> None:
+        pm = fdm.get_property_manager()
+
+        def node(name: str) -> jsbsim.FGPropertyNode:
+            found = pm.get_node(name, False)
+            if found is None:
+                raise KeyError(f"JSBSim property {name} does not exist")
+            return found
+
+        self.lat = node("position/lat-geod-deg")
+        self.lon = node("position/long-gc-deg")
+        self.h_sl_ft = node("position/h-sl-ft")
+        self.h_agl_ft = node("position/h-agl-ft")
+        self.vt_fps = node("velocities/vtrue-fps")
+        self.vg_fps = node("velocities/vg-fps")
+        self.hdot_fps = node("velocities/h-dot-fps")
+        self.track = node("flight-path/psi-gt-rad")
+        self.phi = node("attitude/phi-rad")
+        self.theta = node("attitude/theta-rad")
+        self.psi = node("attitude/psi-rad")
+        self.p = node("velocities/p-rad_sec")
+        self.q = node("velocities/q-rad_sec")
+        self.beta = node("aero/beta-rad")
+        self.t = node("simulation/sim-time-sec")
+        self.aileron = node("fcs/aileron-cmd-norm")
+        self.elevator = node("fcs/elevator-cmd-norm")
+        self.rudder = node("fcs/rudder-cmd-norm")
+        self.throttles = [node(f"fcs/throttle-cmd-norm[{i}]") for i in range(n_engines)]
+        self.running = [node(f"propulsion/engine[{i}]/set-running") for i in range(n_engines)]
+
+
+@dataclass(frozen=True)
+class Trim:
+    """The trimmed controls and attitude the autopilot starts from."""
+
+    theta: float
+    throttle: float
+    aileron: float
+    rudder: float
+
+
+class SearcherFdm:
+    """One trimmed JSBSim searcher at cruise; `run` advances it, `check` raises if it is lost."""
+
+    def __init__(
+        self,
+        spec: AircraftSpec,
+        label: str,
+        *,
+        rate_hz: float,
+        lat_deg: float,
+        lon_deg: float,
+        alt_m: float,
+        course_deg: float,
+        tas_ms: float,
+        wind_north_ms: float = 0.0,
+        wind_east_ms: float = 0.0,
+    ) -> None:
+        self.spec, self.label = spec, label
+        fdm = jsbsim.FGFDMExec(None)  # None: the jsbsim package's own data dir
+        fdm.set_debug_level(0)
+        fdm.set_dt(1.0 / rate_hz)  # before load_model, or the FCS components keep the 1/120 default
+        if not fdm.load_model(spec.model):
+            raise FlightError("model failed to load", label, 0.0, {})
+        fdm.disable_output()
+        fdm["ic/h-sl-ft"] = alt_m / FT
+        fdm["ic/vt-kts"] = tas_ms / KT
+        fdm["ic/gamma-deg"] = 0.0
+        fdm["ic/psi-true-deg"] = course_deg
+        fdm["ic/lat-geod-deg"] = lat_deg
+        fdm["ic/long-gc-deg"] = lon_deg
+        fdm.run_ic()
+        n_engines = fdm.get_propulsion().get_num_engines()
+        self.exec, self.props = fdm, Props(fdm, n_engines)
+        fdm["atmosphere/wind-north-fps"] = wind_north_ms / FT
+        fdm["atmosphere/wind-east-fps"] = wind_east_ms / FT
+        fdm["gear/gear-cmd-norm"] = 0.0  # the shipped ICs have the gear down: udot is then not trimmable
+        fdm["propulsion/set-running"] = -1
+        fdm["propulsion/fuel_freeze"] = 1
+        for node in self.props.throttles:
+            node.set_double_value(spec.throttle_start)
+        self.run(round(SPOOL_UP_S * rate_hz))
+        try:
+            fdm.do_trim(1)
+        except jsbsim.TrimFailureError as exc:
+            raise FlightError(f"trim failed ({exc})", label, self.props.t.get_double_value(), self.state()) from exc
+        p = self.props
+        self.trim = Trim(
+            theta=p.theta.get_double_value(),
+            throttle=p.throttles[0].get_double_value(),
+            aileron=p.aileron.get_double_value(),
+            rudder=p.rudder.get_double_value(),
+        )
+        self.check()
+
+    def run(self, steps: int) -> None:
+        """Advance `steps` JSBSim steps with the controls as they are."""
+        run = self.exec.run
+        for _ in range(steps):
+            run()
+
+    def state(self) -> dict[str, float]:
+        """The flight state in SI units and degrees (for error messages, logs and MAVLink)."""
+        p = self.props
+        return {
+            "t_s": p.t.get_double_value(),
+            "lat_deg": p.lat.get_double_value(),
+            "lon_deg": p.lon.get_double_value(),
+            "alt_m": p.h_sl_ft.get_double_value() * FT,
+            "agl_m": p.h_agl_ft.get_double_value() * FT,
+            "tas_ms": p.vt_fps.get_double_value() * FT,
+            "groundspeed_ms": p.vg_fps.get_double_value() * FT,
+            "climb_ms": p.hdot_fps.get_double_value() * FT,
+            "track_true_deg": math.degrees(p.track.get_double_value()) % 360.0,
+            "roll_deg": math.degrees(p.phi.get_double_value()),
+            "pitch_deg": math.degrees(p.theta.get_double_value()),
+            "yaw_deg": math.degrees(p.psi.get_double_value()) % 360.0,
+            "engines_running": float(sum(n.get_double_value() > 0.0 for n in p.running)),
+        }
+
+    def check(self) -> None:
+        """Raise a FlightError if the aircraft is crashed, stalled, engine-out or NaN."""
+        p = self.props
+        agl_ft, vt_fps = p.h_agl_ft.get_double_value(), p.vt_fps.get_double_value()
+        what = None
+        if math.isnan(agl_ft) or math.isnan(vt_fps) or math.isnan(p.track.get_double_value()):
+            what = "NaN in the flight state"
+        elif agl_ft <= 0.0 or p.h_sl_ft.get_double_value() <= 0.0:
+            what = "crash (below the ground)"
+        elif vt_fps * FT < self.spec.stall_guard_tas_ms:
+            what = f"stall (TAS below {self.spec.stall_guard_tas_ms:g} m/s)"
+        elif any(n.get_double_value() <= 0.0 for n in p.running):
+            what = "engine stopped"
+        if what is not None:
+            raise FlightError(what, self.label, p.t.get_double_value(), self.state())

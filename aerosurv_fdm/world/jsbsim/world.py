@@ -1,0 +1,254 @@
+"""The JSBSim world: the kinematic world's episodes, with every searcher flown by a JSBSim aircraft.
+
+Why: a policy trained on the kinematic plane must fly unchanged against real flight dynamics, so
+this class implements the same `World` protocol (`reset`, `step`, `Truth` in km and math angles)
+while each searcher is a trimmed JSBSim FDM steered by its own autopilot. All FDMs (B episodes x
+n searchers) live in one process; several FDMs give bit-identical results to one flown alone.
+
+Mapping: the plane is the ENU tangent plane at the mission's reference point (`geodesy`). A
+searcher holds a *plane* heading, i.e. a straight plane line; its true-course command is
+re-derived from that heading at every sample (north rotation, up to 2.7 deg at 300 km).
+
+Decision step (0.1 h): action delta -> new plane heading = commanded heading + delta (the last
+command, not the measured track, so small tracking errors do not accumulate); the autopilot
+turns onto it and flies it straight for the rest of the step. Searcher positions are sampled at
+`detection_hz` (1 Hz by default) and the guards run at every sample.
+
+UFV: as in the kinematic model it re-steers once per decision step, reacting to the searchers'
+positions at the end of the step (the physics.py force law), then flies straight at constant
+speed (onto its destination when that is within one step). Its position inside a step is the
+point that far along that leg. With `detection_rule: along_flight` detection is the distance
+between simultaneous searcher and UFV positions at every sample; with `decision_points` it is
+the kinematic point rule at the decision instants, on the JSBSim positions.
+
+For callers that fly the aircraft in smaller pieces (MAVLink GUIDED mode, live display):
+  * `advance(seconds)` flies every running episode for whole samples; a decision step closes
+    (UFV move, detection, outcome) whenever 0.1 h of flight has accumulated. `step` = apply the
+    actions, then `advance` to the end of the step.
+  * `set_course(b, i, course_true_deg)` hands a true course to searcher i of episode b; it is
+    turned into the plane heading at the aircraft's present position and held from then on.
+  * `flight_state(b, i)` returns lat/lon/alt, TAS, ground speed, true track, roll/pitch/yaw,
+    climb rate, plane x/y and heading.
+While a step is open, `truth` shows the searchers where they are and the UFV at its last
+decision point (its next leg is known only when the step closes).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
+from aerosurv_fdm.mission import MissionError
+from aerosurv_fdm.world import physics
+from aerosurv_fdm.world.base import Episodes, Outcome, Truth
+from aerosurv_fdm.world.episodes import searcher_start
+from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
+from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
+
+
+def _ratio(num: float, den: float, what: str) -> int:
+    """num/den as an integer, or a MissionError saying which jsbsim fields disagree."""
+    k = round(num / den)
+    if k < 1 or abs(k * den - num) > 1e-9 * num:
+        raise MissionError(f"jsbsim: {what} must be a whole multiple ({num:g} / {den:g} is not)")
+    return k
+
+
+class JsbsimWorld:
+    """B episodes x n JSBSim searchers against the kinematic UFV; see the module docstring."""
+
+    def __init__(self, mission: Mission, radius_km: float | None = None) -> None:
+        cfg = mission.jsbsim
+        self.mission, self.cfg = mission, cfg
+        self.params = physics.pack(mission, radius_km)
+        self.radius_km = float(self.params[physics.RADIUS])
+        self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
+        self.start_xy, self.start_heading = searcher_start(mission)
+        self.frame = LocalFrame(cfg.ref_lat_deg, cfg.ref_lon_deg)
+        self.spec = AircraftSpec.load(cfg.aircraft)
+        self.sample_s = 1.0 / cfg.detection_hz
+        self.samples_per_step = _ratio(mission.dt_h * 3600.0, self.sample_s, "dt_h * detection_hz")
+        self.ap_every = _ratio(cfg.rate_hz, cfg.autopilot_hz, "rate_hz / autopilot_hz")
+        self.ap_per_sample = _ratio(cfg.rate_hz / self.ap_every, cfg.detection_hz, "autopilot_hz / detection_hz")
+        if cfg.detection_rule == "decision_points" and mission.detection.mode != "point":
+            raise MissionError("jsbsim.detection_rule: decision_points needs detection.mode: point")
+        self.tas_ms = mission.searchers.speed_kmh / 3.6
+        wind_to = math.radians(cfg.wind_from_deg) + math.pi
+        self.wind_ne = (cfg.wind_speed_ms * math.cos(wind_to), cfg.wind_speed_ms * math.sin(wind_to))
+        self.truth: Truth | None = None
+
+    # -- World protocol ---------------------------------------------------------------------------
+
+    def reset(self, episodes: Episodes) -> Truth:
+        """Build and trim B x n aircraft at the start layout; the UFVs at their rim entries."""
+        b, r = len(episodes), self.radius_km
+        entry = r * np.stack([np.cos(episodes.entry_angle), np.sin(episodes.entry_angle)], axis=1)
+        dest = r * np.stack([np.cos(episodes.dest_angle), np.sin(episodes.dest_angle)], axis=1)
+        to_dest = dest - entry
+        n = len(self.start_heading)
+        lat, lon = self.frame.to_geodetic(self.start_xy[:, 0], self.start_xy[:, 1])
+        course = self.frame.true_course_deg(self.start_heading, lat, lon)
+        self.heading_cmd = np.repeat(self.start_heading[None], b, axis=0)
+        self.fdms: list[list[SearcherFdm]] = []
+        self.pilots: list[list[Autopilot]] = []
+        for e in range(b):
+            tag = (f"episode {e} (entry {math.degrees(episodes.entry_angle[e]):.3f} deg, "
+                   f"dest {math.degrees(episodes.dest_angle[e]):.3f} deg)")
+            row = [self._searcher(f"searcher {i} of {tag}", lat[i], lon[i], course[i]) for i in range(n)]
+            self.fdms.append(row)
+            self.pilots.append([self._autopilot(f) for f in row])
+        self.time_s = 0.0
+        self.truth = Truth(
+            searcher_xy=np.zeros((b, n, 2)),
+            searcher_heading=np.zeros((b, n)),
+            ufv_xy=entry.copy(),
+            ufv_heading=np.arctan2(to_dest[:, 1], to_dest[:, 0]),
+            dest_xy=dest,
+            entry_xy=entry,
+            t=np.zeros(b, dtype=np.int64),
+            outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
+            radius_km=r,
+        )
+        self._sense()
+        self._open_step()
+        return self.truth
+
+    def step(self, actions: np.ndarray) -> Truth:
+        """Turn every running searcher by its action's delta, then fly to the end of the step."""
+        tr = self.truth
+        run = tr.running
+        self.heading_cmd[run] = wrap_pi(self.heading_cmd[run] + self.deltas[np.asarray(actions)[run]])
+        self.advance((self.samples_per_step - self.sample_k) * self.sample_s)
+        return tr
+
+    # -- finer-grained control (MAVLink, live flying) ----------------------------------------------
+
+    def advance(self, seconds: float) -> Truth:
+        """Fly every running episode for `seconds` (whole samples), closing decision steps on the way."""
+        for _ in range(round(seconds / self.sample_s)):
+            if not self.truth.running.any():
+                break
+            self._fly_sample()
+            self.time_s += self.sample_s
+            self.sample_k += 1
+            self._sense()
+            self._record()
+            if self.sample_k == self.samples_per_step:
+                self._close_step()
+                self._open_step()
+        return self.truth
+
+    def set_course(self, b: int, i: int, course_true_deg: float) -> None:
+        """Command searcher i of episode b onto a true course, held as a straight plane line from here."""
+        s = self.fdms[b][i].props
+        lat, lon = s.lat.get_double_value(), s.lon.get_double_value()
+        self.heading_cmd[b, i] = self.frame.plane_heading(course_true_deg, lat, lon)
+
+    def flight_state(self, b: int, i: int) -> dict[str, float]:
+        """The aircraft's state (SI, degrees) plus its plane position (km) and heading (rad)."""
+        state = self.fdms[b][i].state()
+        state["x_km"], state["y_km"] = (float(v) for v in self.truth.searcher_xy[b, i])
+        state["heading_rad"] = float(self.truth.searcher_heading[b, i])
+        state["heading_cmd_rad"] = float(self.heading_cmd[b, i])
+        return state
+
+    # -- internals ---------------------------------------------------------------------------------
+
+    def _searcher(self, label: str, lat: float, lon: float, course_deg: float) -> SearcherFdm:
+        cfg = self.cfg
+        return SearcherFdm(self.spec, label, rate_hz=cfg.rate_hz, lat_deg=lat, lon_deg=lon,
+                           alt_m=cfg.altitude_m, course_deg=course_deg, tas_ms=self.tas_ms,
+                           wind_north_ms=self.wind_ne[0], wind_east_ms=self.wind_ne[1])
+
+    def _autopilot(self, fdm: SearcherFdm) -> Autopilot:
+        cfg = self.cfg
+        return Autopilot(fdm, dt=self.ap_every / cfg.rate_hz, alt_m=cfg.altitude_m, tas_ms=self.tas_ms,
+                         bank_limit_deg=cfg.bank_limit_deg, bank_slew_deg_s=cfg.bank_slew_deg_s)
+
+    def _sense(self) -> None:
+        """Read every running aircraft's position and track into the truth (plane km, math angle)."""
+        tr = self.truth
+        for e in np.flatnonzero(tr.running):
+            ll = np.array([(f.props.lat.get_double_value(), f.props.lon.get_double_value(),
+                            math.degrees(f.props.track.get_double_value())) for f in self.fdms[e]])
+            x, y = self.frame.to_plane(ll[:, 0], ll[:, 1])
+            tr.searcher_xy[e, :, 0], tr.searcher_xy[e, :, 1] = x, y
+            tr.searcher_heading[e] = self.frame.plane_heading(ll[:, 2], ll[:, 0], ll[:, 1])
+            course = np.radians(self.frame.true_course_deg(self.heading_cmd[e], ll[:, 0], ll[:, 1]))
+            for pilot, c in zip(self.pilots[e], course):
+                pilot.set_course(float(c))
+
+    def _fly_sample(self) -> None:
+        """One sample period of flight for every running aircraft, then the guards."""
+        every, cycles = self.ap_every, self.ap_per_sample
+        for e in np.flatnonzero(self.truth.running):
+            for fdm, pilot in zip(self.fdms[e], self.pilots[e]):
+                run, update = fdm.exec.run, pilot.update
+                for _ in range(cycles):
+                    update()
+                    for _ in range(every):
+                        run()
+                fdm.check()
+
+    def _open_step(self) -> None:
+        self.sample_k = 0
+        self.track = [self.truth.searcher_xy.copy()]
+
+    def _record(self) -> None:
+        self.track.append(self.truth.searcher_xy.copy())
+
+    def _close_step(self) -> None:
+        """The UFV's leg, detection and the outcome of the step, per running episode (kinematic rules)."""
+        tr, p = self.truth, self.params
+        path = np.stack(self.track)  # (S+1, B, n, 2)
+        for e in np.flatnonzero(tr.running):
+            tr.t[e] += 1
+            u0 = tr.ufv_xy[e].copy()
+            sxy = tr.searcher_xy[e]
+            if self.cfg.detection_rule == "decision_points" and p[physics.CHECK_AFTER_SEARCHERS] > 0.0:
+                if np.min(np.hypot(*(sxy - u0).T)) <= p[physics.DETECT]:
+                    tr.outcome[e] = Outcome.SUCCESS
+                    continue
+            dest = tr.dest_xy[e]
+            dd = math.hypot(*(dest - u0))
+            arrived = dd <= p[physics.UFV_STEP]
+            if arrived:
+                if dd > 0.0:
+                    tr.ufv_heading[e] = math.atan2(dest[1] - u0[1], dest[0] - u0[0])
+                leg = dd
+            else:
+                fx, fy = physics.ufv_force(u0[0], u0[1], dest[0], dest[1], np.ascontiguousarray(sxy), p)
+                if fx != 0.0 or fy != 0.0:
+                    tr.ufv_heading[e] = math.atan2(fy, fx)
+                leg = p[physics.UFV_STEP]
+            unit = np.array([math.cos(tr.ufv_heading[e]), math.sin(tr.ufv_heading[e])])
+            tr.ufv_xy[e] = dest if arrived else u0 + leg * unit
+            if self.cfg.detection_rule == "along_flight":
+                frac = np.arange(path.shape[0]) / (path.shape[0] - 1)
+                ufv = u0 + np.minimum(frac * p[physics.UFV_STEP], leg)[:, None] * unit
+                dist = np.hypot(*(path[:, e] - ufv[:, None]).transpose(2, 0, 1)).min(axis=1)
+                hit = np.flatnonzero(dist <= p[physics.DETECT])
+                if hit.size:
+                    tr.ufv_xy[e] = ufv[hit[0]]
+                    tr.outcome[e] = Outcome.SUCCESS
+                    continue
+            elif np.min(np.hypot(*(sxy - tr.ufv_xy[e]).T)) <= p[physics.DETECT]:
+                tr.outcome[e] = Outcome.SUCCESS
+                continue
+            self._failure(e, arrived)
+
+    def _failure(self, e: int, arrived: bool) -> None:
+        """Reached, escaped or timeout, in the kinematic kernel's order."""
+        tr, p = self.truth, self.params
+        if arrived and p[physics.FAIL_REACHED] > 0.0:
+            tr.outcome[e] = Outcome.REACHED
+        elif p[physics.FAIL_ESCAPED] > 0.0 and math.hypot(*tr.ufv_xy[e]) > p[physics.RADIUS] * (1.0 + 1e-12):
+            tr.outcome[e] = Outcome.ESCAPED
+        elif (p[physics.FAIL_TIMEOUT] > 0.0 and tr.t[e] >= p[physics.T_MAX]) or tr.t[e] >= 20.0 * p[physics.T_MAX]:
+            tr.outcome[e] = Outcome.TIMEOUT
