@@ -86,7 +86,7 @@ class LocalFrame:
         return d @ self._east / 1000.0, d @ self._north / 1000.0
 
     def to_geodetic(self, x_km: ArrayLike, y_km: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Plane point (km) -> geodetic latitude/longitude (deg) of the ellipsoid point along the plane normal."""
+        """Plane point (km) -> latitude/longitude (deg) of the ellipsoid point on its plane normal."""
         x_m, y_m = np.asarray(x_km, dtype=float) * 1000.0, np.asarray(y_km, dtype=float) * 1000.0
         p = self._origin + x_m[..., None] * self._east + y_m[..., None] * self._north
         # Solve |p + u*up|_ellipsoid = 1 for the root nearest the plane (u <= 0 for |x, y| > 0).
@@ -104,7 +104,7 @@ class LocalFrame:
         return np.arctan2(north @ self._east, north @ self._north)
 
     def true_course_deg(self, heading_rad: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
-        """Plane math heading (rad CCW from east) at a point -> true course (deg clockwise from north, [0, 360))."""
+        """Plane math heading (rad CCW from east) at a point -> true course (deg from north, [0, 360))."""
         plane_course = np.pi / 2.0 - np.asarray(heading_rad)
         course = np.degrees(plane_course - self.north_rotation(lat_deg, lon_deg)) % 360.0
         return np.where(course >= 360.0, 0.0, course)  # -1e-15 % 360 rounds to 360

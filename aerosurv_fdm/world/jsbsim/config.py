@@ -18,7 +18,8 @@ class JsbsimConfig:
     autopilot_hz: float = param(10.0, lo=1.0, hi=1200.0, doc="rate the autopilot runs at; divides rate_hz")
     bank_limit_deg: float = param(30.0, lo=5.0, hi=60.0, doc="bank command limit")
     bank_slew_deg_s: float = param(15.0, lo=1.0, hi=90.0, doc="bank command slew-rate limit")
-    detection_hz: float = param(1.0, lo=1.0, hi=60.0, doc="how often searcher positions are sampled in flight")
+    detection_hz: float = param(1.0, lo=1.0, hi=60.0,
+                                doc="how often searcher positions are sampled in flight")
     detection_rule: str = param(
         "along_flight",
         choices=("along_flight", "decision_points"),
@@ -27,5 +28,6 @@ class JsbsimConfig:
     )
     ref_lat_deg: float = param(45.0, lo=-80.0, hi=80.0, doc="geodetic latitude of the area centre")
     ref_lon_deg: float = param(10.0, lo=-180.0, hi=180.0, doc="longitude of the area centre")
-    wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0, doc="steady wind speed (set before the trim, never stepped)")
+    wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0,
+                                 doc="steady wind speed (set before the trim, never stepped)")
     wind_from_deg: float = param(0.0, lo=0.0, hi=360.0, doc="direction the wind blows from (true)")

@@ -138,7 +138,8 @@ class SearcherFdm:
         try:
             fdm.do_trim(1)
         except jsbsim.TrimFailureError as exc:
-            raise FlightError(f"trim failed ({exc})", label, self.props.t.get_double_value(), self.state()) from exc
+            t_s = self.props.t.get_double_value()
+            raise FlightError(f"trim failed ({exc})", label, t_s, self.state()) from exc
         p = self.props
         self.trim = Trim(
             theta=p.theta.get_double_value(),

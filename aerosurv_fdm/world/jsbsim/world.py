@@ -75,7 +75,7 @@ class JsbsimWorld:
         self.sample_s = 1.0 / cfg.detection_hz
         self.samples_per_step = _ratio(mission.dt_h * 3600.0, self.sample_s, "dt_h * detection_hz")
         self.ap_every = _ratio(cfg.rate_hz, cfg.autopilot_hz, "rate_hz / autopilot_hz")
-        self.ap_per_sample = _ratio(cfg.rate_hz / self.ap_every, cfg.detection_hz, "autopilot_hz / detection_hz")
+        self.ap_per_sample = _ratio(cfg.autopilot_hz, cfg.detection_hz, "autopilot_hz / detection_hz")
         if cfg.detection_rule == "decision_points" and mission.detection.mode != "point":
             raise MissionError("jsbsim.detection_rule: decision_points needs detection.mode: point")
         self.tas_ms = mission.searchers.speed_kmh / 3.6
@@ -246,9 +246,10 @@ class JsbsimWorld:
     def _failure(self, e: int, arrived: bool) -> None:
         """Reached, escaped or timeout, in the kinematic kernel's order."""
         tr, p = self.truth, self.params
+        t_max = p[physics.T_MAX]
         if arrived and p[physics.FAIL_REACHED] > 0.0:
             tr.outcome[e] = Outcome.REACHED
         elif p[physics.FAIL_ESCAPED] > 0.0 and math.hypot(*tr.ufv_xy[e]) > p[physics.RADIUS] * (1.0 + 1e-12):
             tr.outcome[e] = Outcome.ESCAPED
-        elif (p[physics.FAIL_TIMEOUT] > 0.0 and tr.t[e] >= p[physics.T_MAX]) or tr.t[e] >= 20.0 * p[physics.T_MAX]:
+        elif tr.t[e] >= t_max and (p[physics.FAIL_TIMEOUT] > 0.0 or tr.t[e] >= 20.0 * t_max):
             tr.outcome[e] = Outcome.TIMEOUT
