@@ -8,7 +8,7 @@ import sys
 
 from aerosurv_fdm.errors import AerosurvError
 
-COMMANDS = ("run", "check", "evaluate")
+COMMANDS = ("run", "check", "evaluate", "train")
 
 
 def build_parser() -> argparse.ArgumentParser:

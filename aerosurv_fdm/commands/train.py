@@ -1,0 +1,48 @@
+"""`aerosurv train MISSION`: learn the shared RBF policy with PSw/EV into a run folder.
+
+The folder (default runs/<mission>__s<seed>) receives the resolved mission, metrics.csv (one row per
+block), the latest checkpoint and the learning curve; --resume continues from that checkpoint to the
+same result an uninterrupted run gives.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from aerosurv_fdm.commands.common import add_episode_options, add_mission_argument, emit, load_mission
+from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
+from aerosurv_fdm.progress import Progress
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train the RBF network (PSw/EV, Boltzmann) on a mission")
+    add_mission_argument(p)
+    p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--resume", action="store_true", help="continue the run folder's last checkpoint")
+    add_episode_options(p, episodes=None)
+    p.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    mission = with_seed(load_mission(args), args.seed)
+    run_dir = Path(args.out) if args.out else default_run_dir(mission)
+    bar: Progress | None = None
+
+    def progress(done: int, total: int, success: float) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = Progress(total, f"train {mission.name}", quiet=args.quiet)
+        bar.update(done, f"success {100 * success:5.1f}% (last block)")
+
+    trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
+    if not args.quiet:
+        print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
+    summary = trainer.run(resume=args.resume)
+    if bar is not None:
+        bar.close()
+    blocks = ", ".join(f"{100 * s:.1f}" for s in summary["blocks"])
+    text = (f"{summary['episodes']} episodes in {run_dir} ({summary['trained_now']} now, "
+            f"{summary['episodes_per_s']} episodes/s)\nsuccess % per block: {blocks}")
+    emit(args, summary, text)
+    return 0

@@ -1,0 +1,79 @@
+"""The compiled training loop: environment, selection, and PSw/EV update for a chunk of episodes.
+
+Why: per-episode updates on tiny arrays are dominated by Python call overhead, not arithmetic; with
+the whole loop in one compiled call (the world's own kernels with a batch of one) the time goes to
+the RBF sums. Every random number arrives as an array drawn in Python, so a chunk's result depends
+only on its inputs (deterministic, and resumable at any chunk boundary).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from aerosurv_fdm.learn.boltzmann import select
+from aerosurv_fdm.learn.psev import update_episode
+from aerosurv_fdm.learn.rbf import action_weights, cell_index, neighbours
+from aerosurv_fdm.sentinel import observe_into
+from aerosurv_fdm.world import physics
+
+
+@nb.njit(cache=True)
+def _grown(buf, need):
+    out = np.empty(max(need, 2 * buf.shape[0]), buf.dtype)
+    out[: buf.shape[0]] = buf
+    return out
+
+
+@nb.njit(cache=True)
+def train_chunk(w, touched, e_sum, e_cnt,
+                sxy, sh, uxy, uh, dest, t, outcome,
+                deltas, params, scale, reward_r, diameter,
+                temps, uniforms, k_inputs, centres, r_cut, sigma, box, eta, gamma,
+                idx_a, d2_a, idx_b, d2_b) -> None:
+    """Run, and learn from, every episode of a chunk; world arrays (B, ...) advance in place.
+
+    uniforms (B, t_cap, n): one number per decision, t_cap at least the world's step limit;
+    temps (B,): Boltzmann temperature per episode.
+    """
+    n = sxy.shape[1]
+    t_cap = uniforms.shape[1]
+    n_actions = w.shape[1]
+    obs = np.empty((1, n, k_inputs))
+    act = np.empty((1, n), np.int64)
+    rew = np.empty((1, n))
+    wv = np.empty(n_actions)
+    pbuf = np.empty(n_actions)
+    actions = np.empty((t_cap, n), np.int64)
+    cells = np.empty((t_cap, n), np.int64)
+    starts = np.empty((t_cap, n), np.int64)
+    counts = np.empty((t_cap, n), np.int64)
+    idx = np.empty(max(16 * box, 1 << 16), np.int64)
+    phi = np.empty(idx.shape[0])
+    for e in range(sxy.shape[0]):
+        used = 0
+        tau = 0
+        while outcome[e] == physics.RUNNING:
+            if tau == t_cap:
+                raise ValueError("episode longer than the uniforms drawn for it")
+            observe_into(sxy[e:e + 1], sh[e:e + 1], uxy[e:e + 1], uh[e:e + 1], scale, obs)
+            for i in range(n):
+                if used + box > idx.shape[0]:
+                    idx = _grown(idx, used + box)
+                    phi = _grown(phi, used + box)
+                s = obs[0, i]
+                cnt = neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, used)
+                action_weights(w, idx, phi, used, cnt, wv)
+                a = select(wv, temps[e], uniforms[e, tau, i], pbuf)
+                act[0, i] = a
+                actions[tau, i] = a
+                cells[tau, i] = cell_index(s, centres)
+                starts[tau, i] = used
+                counts[tau, i] = cnt
+                used += cnt
+            physics.step(sxy[e:e + 1], sh[e:e + 1], act, deltas, uxy[e:e + 1], uh[e:e + 1],
+                         dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], params)
+            tau += 1
+        physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
+        update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
+                       gamma, eta)

@@ -1,0 +1,166 @@
+"""The RBF network of Eq. 3-4 on a regular grid, evaluated only where the kernel is not negligible.
+
+Why: with K = 10^7 units a dense sum per state is ~10^7 exps; the kernel exp(-||s - mu|| / sigma^2)
+falls below `eps` beyond r_cut = sigma^2 ln(1/eps), so only the ~10^3 grid centres inside that ball
+matter. They are enumerated exactly, breadth-first over the inputs with branch-free compaction (a
+depth-first walk with early exits mispredicts branches and was measured 2.6x slower).
+
+Grid: `centres` per input at (j + 0.5) / centres, j = 0..centres-1; unit index k is row-major with
+input 0 most significant. The same index names the nearest-centre cell of a state (for E(s)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.mission import Mission
+
+ETA_SAMPLES = 4001  # uniform random states for the automatic learning rate (odd: a true median)
+ETA_SEED = 20240601  # fixed so eta depends on the grid only, never on the run seed
+
+
+class GridError(AerosurvError):
+    """An RBF grid that cannot be built (too many units for memory or the enumeration buffers)."""
+
+
+@dataclass(frozen=True)
+class RbfGrid:
+    """Shape of the network: inputs, centres per input, kernel width, cut-off and outputs."""
+
+    inputs: int
+    centres: int
+    sigma: float
+    eps: float
+    n_actions: int
+
+    @classmethod
+    def from_mission(cls, mission: Mission) -> RbfGrid:
+        n = mission.searchers.count
+        inputs = 3 if mission.state.condition == 1 else 3 + 2 * (n - 1)
+        lr = mission.learner
+        return cls(inputs, lr.centres_per_input, lr.sigma, lr.eps, len(mission.actions.deltas_deg))
+
+    @property
+    def units(self) -> int:
+        return self.centres**self.inputs
+
+    @property
+    def r_cut(self) -> float:
+        """Distance beyond which phi < eps."""
+        return self.sigma**2 * math.log(1.0 / self.eps)
+
+    @property
+    def box(self) -> int:
+        """Upper bound of candidates per state: (centres per input within [s - r, s + r]) ** inputs."""
+        per_input = min(self.centres, int(math.floor(2.0 * self.r_cut * self.centres)) + 1)
+        return min(per_input**self.inputs, self.units)
+
+    def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Ping-pong buffers (index, squared distance) for `neighbours`."""
+        if self.box > 50_000_000:
+            raise GridError(
+                f"{self.box:.3g} candidate centres per state (r_cut {self.r_cut:.3f} with {self.centres} "
+                f"centres per input over {self.inputs} inputs); raise learner.eps or lower learner.sigma"
+            )
+        n = self.box
+        return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n)
+
+
+@nb.njit(cache=True)
+def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out, at) -> int:
+    """Write the units with ||s - mu_k|| <= r_cut (index, phi) into idx_out/phi_out from `at`; return count.
+
+    Exact: the squared distance only grows input by input, so pruning a prefix loses nothing.
+    """
+    r2 = r_cut * r_cut
+    lo_off = r_cut * centres + 0.5
+    n = 1
+    idx_a[0] = 0
+    d2_a[0] = 0.0
+    diffs = np.empty(centres)
+    for dim in range(s.shape[0]):
+        x = s[dim]
+        lo = max(0, int(math.ceil(x * centres - lo_off)))
+        hi = min(centres - 1, int(math.floor(x * centres + lo_off - 1.0)))
+        m = hi - lo + 1
+        for j in range(m):
+            diff = x - (lo + j + 0.5) / centres
+            diffs[j] = diff * diff
+        count = 0
+        for p in range(n):
+            base = idx_a[p] * centres + lo
+            dp = d2_a[p]
+            for j in range(m):
+                v = dp + diffs[j]
+                idx_b[count] = base + j
+                d2_b[count] = v
+                count += v <= r2
+        idx_a, idx_b = idx_b, idx_a
+        d2_a, d2_b = d2_b, d2_a
+        n = count
+    inv = 1.0 / (sigma * sigma)
+    for p in range(n):
+        idx_out[at + p] = idx_a[p]
+        phi_out[at + p] = math.exp(-math.sqrt(d2_a[p]) * inv)
+    return n
+
+
+@nb.njit(cache=True)
+def cell_index(s, centres) -> int:
+    """Index of the nearest-centre cell of `s` (= the unit whose centre is nearest)."""
+    k = 0
+    for dim in range(s.shape[0]):
+        j = int(s[dim] * centres)
+        j = min(max(j, 0), centres - 1)
+        k = k * centres + j
+    return k
+
+
+@nb.njit(cache=True)
+def action_weights(w, idx, phi, start, count, out) -> None:
+    """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64."""
+    out[:] = 0.0
+    n_actions = w.shape[1]
+    for p in range(start, start + count):
+        k = idx[p]
+        f = phi[p]
+        for a in range(n_actions):
+            out[a] += w[k, a] * f
+
+
+@nb.njit(cache=True)
+def _median_phi2(states, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out) -> float:
+    sums = np.empty(states.shape[0])
+    for i in range(states.shape[0]):
+        n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out, 0)
+        acc = 0.0
+        for p in range(n):
+            acc += phi_out[p] * phi_out[p]
+        sums[i] = acc
+    return np.median(sums)
+
+
+def auto_eta(grid: RbfGrid) -> float:
+    """eta = 1 / median over uniform random states of sum_k phi_k(s)^2 (one update moves W by ~delta)."""
+    states = np.random.default_rng(ETA_SEED).random((ETA_SAMPLES, grid.inputs))
+    idx_out, phi_out = np.empty(grid.box, np.int64), np.empty(grid.box)
+    return 1.0 / _median_phi2(states, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx_out, phi_out)
+
+
+def learning_rate(mission: Mission, grid: RbfGrid) -> float:
+    """The mission's eta, or the automatic one when learner.eta is 0."""
+    return mission.learner.eta if mission.learner.eta > 0 else auto_eta(grid)
+
+
+def dense_phi(s: np.ndarray, grid: RbfGrid) -> np.ndarray:
+    """phi_k(s) for every unit (reference for tests and the truncation measurement; K floats of memory)."""
+    axis = (np.arange(grid.centres) + 0.5) / grid.centres
+    d2 = np.zeros(1)
+    for x in s:
+        d2 = (d2[:, None] + (x - axis)[None, :] ** 2).reshape(-1)
+    return np.exp(-np.sqrt(d2) / grid.sigma**2)

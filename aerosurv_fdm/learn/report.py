@@ -1,0 +1,50 @@
+"""A run's metrics table and learning curve.
+
+Why: the paper's Fig. 7 is the success rate per block of 1000 episodes; every run writes the same
+table (metrics.csv, one row per block) and plots it, with the curriculum stages marked.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+
+def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
+    """metrics.csv, one row per block (rewritten whole: it is small and then always consistent)."""
+    if not rows:
+        return
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(path)
+
+
+def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
+    """Success rate per block against episodes (PNG), a dashed line where a new stage begins."""
+    if not rows:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ends = [r["episode_end"] for r in rows]
+    ax.plot(ends, [100.0 * r["success_rate"] for r in rows], "o-", label="success")
+    ax.plot(ends, [100.0 * r["reached_rate"] for r in rows], "s--", ms=3, label="UFV reached destination")
+    for prev, row in zip(rows, rows[1:]):
+        if row["stage"] != prev["stage"]:
+            ax.axvline(prev["episode_end"], color="grey", ls=":", lw=1)
+    ax.set_xlabel("episodes")
+    ax.set_ylabel("rate per block [%]")
+    ax.set_title(title)
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

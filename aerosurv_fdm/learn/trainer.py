@@ -1,0 +1,164 @@
+"""Training runs: the chunked compiled loop, per-block metrics, checkpoints and resume.
+
+Why: a run is a folder (resolved mission, metrics.csv, checkpoint, learning curve) that can be killed
+at any moment and resumed to the very same result: each block ends with an atomic checkpoint holding
+the tables and the positions of both random streams (episodes, policy), and every random number of a
+chunk is drawn before the compiled loop runs it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_io
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.learn import checkpoint, curriculum
+from aerosurv_fdm.learn.boltzmann import temperatures
+from aerosurv_fdm.learn.loop import train_chunk
+from aerosurv_fdm.learn.psev import Tables
+from aerosurv_fdm.learn.rbf import RbfGrid, learning_rate
+from aerosurv_fdm.learn.report import plot_curve, write_metrics
+from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.world import physics
+from aerosurv_fdm.world.base import Outcome
+from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.kinematic import KinematicWorld
+
+OUTCOMES = (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED, Outcome.TIMEOUT)
+
+
+class RunError(AerosurvError):
+    """A run folder that cannot be used as asked (exists without --resume, nothing to resume...)."""
+
+
+def default_run_dir(mission: Mission) -> Path:
+    return Path("runs") / f"{mission.name}__s{mission.seed}"
+
+
+def step_cap(params: np.ndarray) -> int:
+    """The most decisions an episode can take in this world (the physics' own limits)."""
+    t_max = int(params[physics.T_MAX])
+    return t_max if params[physics.FAIL_TIMEOUT] > 0 else 20 * t_max
+
+
+@dataclass
+class _Block:
+    """Outcome counts of the block being run."""
+
+    episodes: int = 0
+    steps: int = 0
+    wall_s: float = 0.0
+    counts: tuple[int, ...] = (0, 0, 0, 0)
+
+    def add(self, t: np.ndarray, outcome: np.ndarray, wall_s: float) -> None:
+        self.episodes += len(t)
+        self.steps += int(t.sum())
+        self.wall_s += wall_s
+        self.counts = tuple(c + int((outcome == o).sum()) for c, o in zip(self.counts, OUTCOMES))
+
+    def row(self, chunk: curriculum.Chunk) -> dict[str, Any]:
+        rates = [c / self.episodes for c in self.counts]
+        return {"block": chunk.block + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
+                "radius_km": chunk.radius_km, "episodes": self.episodes,
+                "success_rate": rates[0], "reached_rate": rates[1], "escaped_rate": rates[2],
+                "timeout_rate": rates[3], "mean_steps": self.steps / self.episodes,
+                "wall_s": round(self.wall_s, 4)}
+
+
+class Trainer:
+    """Trains the shared RBF network of a mission into a run folder."""
+
+    def __init__(self, mission: Mission, run_dir: Path, episodes: int | None = None,
+                 progress: Callable[[int, int, float], None] | None = None) -> None:
+        self.mission = mission
+        self.run_dir = Path(run_dir)
+        self.episodes = episodes
+        self.progress = progress
+        self.grid = RbfGrid.from_mission(mission)
+        self.eta = learning_rate(mission, self.grid)
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
+        ckpt = self.run_dir / checkpoint.FILENAME
+        gen_ep, gen_pol = rng(self.mission.seed, "episodes"), rng(self.mission.seed, "policy")
+        rows: list[dict[str, Any]] = []
+        done = 0
+        total = self.episodes
+        if resume and ckpt.exists():
+            tables, meta = checkpoint.load(ckpt, self.grid, self.mission)
+            if meta["seed"] != self.mission.seed:
+                raise RunError(f"{ckpt}: trained with seed {meta['seed']}, not {self.mission.seed}")
+            gen_ep.bit_generator.state = meta["rng_episodes"]
+            gen_pol.bit_generator.state = meta["rng_policy"]
+            rows, done = meta["metrics"], meta["episodes_done"]
+            total = meta["episodes_planned"] if total is None else total
+            if total < done or (total > done and done % self.mission.training.block):
+                raise RunError(f"{ckpt}: has {done} episodes; cannot continue to {total}")
+        elif ckpt.exists():
+            raise RunError(f"{self.run_dir} already holds a run; pass --resume or choose another --out")
+        else:
+            tables = Tables.zeros(self.grid)
+        plan = curriculum.stages(self.mission, total)
+        total = sum(s.episodes for s in plan)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "mission.yaml").write_text(mission_io.dumps(self.mission), encoding="utf-8")
+        started = time.perf_counter()
+        trained = self._train(tables, plan, done, total, rows, gen_ep, gen_pol, ckpt)
+        wall = time.perf_counter() - started
+        write_metrics(self.run_dir / "metrics.csv", rows)
+        plot_curve(self.run_dir / "learning_curve.png", rows, self.mission.name)
+        return {"episodes": total, "trained_now": trained, "blocks": [r["success_rate"] for r in rows],
+                "final_success_rate": rows[-1]["success_rate"] if rows else None,
+                "wall_s": round(wall, 3), "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
+                "eta": self.eta, "run_dir": str(self.run_dir)}
+
+    def _train(self, tables: Tables, plan: tuple, done: int, total: int, rows: list[dict[str, Any]],
+               gen_ep: np.random.Generator, gen_pol: np.random.Generator, ckpt: Path) -> int:
+        grid, lr = self.grid, self.mission.learner
+        scratch = grid.scratch()
+        worlds: dict[float, KinematicWorld] = {}
+        block = _Block()
+        trained = 0
+        for chunk in curriculum.chunks(plan, self.mission.training.block, done):
+            if chunk.radius_km not in worlds:
+                worlds[chunk.radius_km] = KinematicWorld(self.mission, chunk.radius_km)
+            world = worlds[chunk.radius_km]
+            n = chunk.stop - chunk.start
+            truth = world.reset(draw_episodes(gen_ep, n))
+            uniforms = gen_pol.random((n, step_cap(world.params), self.mission.searchers.count))
+            temps = temperatures(lr, chunk.start, n, total)
+            if chunk.new_stage:
+                tables.reset_expected()
+            t0 = time.perf_counter()
+            train_chunk(tables.w, tables.touched, tables.e_sum, tables.e_cnt,
+                        truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
+                        truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
+                        self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
+                        temps, uniforms, grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box,
+                        self.eta, lr.gamma, *scratch)
+            block.add(truth.t, truth.outcome, time.perf_counter() - t0)
+            trained += n
+            if chunk.ends_block:
+                rows.append(block.row(chunk))
+                block = _Block()
+                meta = {"mission_hash": checkpoint.mission_hash(self.mission), "seed": self.mission.seed,
+                        "episodes_done": chunk.stop, "episodes_planned": total, "stage": chunk.stage + 1,
+                        "eta": self.eta, "rng_episodes": gen_ep.bit_generator.state,
+                        "rng_policy": gen_pol.bit_generator.state, "metrics": rows}
+                checkpoint.save(ckpt, grid, tables, meta)
+                write_metrics(self.run_dir / "metrics.csv", rows)
+                if self.progress is not None:
+                    self.progress(chunk.stop, total, rows[-1]["success_rate"])
+        return trained
+
+
+def with_seed(mission: Mission, seed: int | None) -> Mission:
+    """The mission with its root seed replaced (the run folder records the seed it used)."""
+    return mission if seed is None else dataclasses.replace(mission, seed=seed)
