@@ -322,13 +322,6 @@ def _check_consistency(m: Mission, loc: _Located) -> None:
         raise loc.error("actions.deltas_deg", "needs at least two actions")
     if not (m.failures.reached or m.failures.escaped or m.failures.timeout):
         raise loc.error("failures", "switches every failure off: an episode could never end")
-    inputs = 3 if m.state.condition == 1 else 3 + 2 * (s.count - 1)
-    units = m.learner.centres_per_input**inputs
-    if units > 2 * 10**8:
-        raise loc.error(
-            "learner.centres_per_input",
-            f"gives {units:.3g} RBF units for {inputs} inputs; at most 2e8 fit in memory",
-        )
     if m.learner.schedule != "constant" and m.learner.temperature_final <= 0:
         raise loc.error("learner.temperature_final", f"must be > 0 for the {m.learner.schedule} schedule")
 
