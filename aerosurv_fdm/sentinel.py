@@ -38,23 +38,39 @@ def _dist01(d: float, scale: float) -> float:
 
 
 @numba.njit(cache=True)
+def _observe_one(sxy: np.ndarray, sh: np.ndarray, ux: float, uy: float, uh: float, scale: float,
+                 out: np.ndarray) -> None:
+    """One episode: sxy (n, 2), sh (n,) -> out (n, k)."""
+    n = sxy.shape[0]
+    others = (out.shape[1] - 3) // 2
+    for i in range(n):
+        x, y, h = sxy[i, 0], sxy[i, 1], sh[i]
+        dx, dy = ux - x, uy - y
+        out[i, 0] = _dist01(math.hypot(dx, dy), scale)
+        out[i, 1] = _angle01(math.atan2(dy, dx) - h)
+        out[i, 2] = _angle01(uh - h)
+        for j in range(others):
+            o = (i + 1 + j) % n
+            ox, oy = sxy[o, 0] - x, sxy[o, 1] - y
+            out[i, 3 + 2 * j] = _dist01(math.hypot(ox, oy), scale)
+            out[i, 4 + 2 * j] = _angle01(math.atan2(oy, ox) - h)
+
+
+@numba.njit(cache=True)
 def observe_into(sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
                  scale: float, out: np.ndarray) -> None:
     """Fill out (B, n, k) with every searcher's state; k = 3 gives condition 1."""
-    n = sxy.shape[1]
-    others = (out.shape[2] - 3) // 2
     for b in range(sxy.shape[0]):
-        for i in range(n):
-            x, y, h = sxy[b, i, 0], sxy[b, i, 1], sh[b, i]
-            dx, dy = uxy[b, 0] - x, uxy[b, 1] - y
-            out[b, i, 0] = _dist01(math.hypot(dx, dy), scale)
-            out[b, i, 1] = _angle01(math.atan2(dy, dx) - h)
-            out[b, i, 2] = _angle01(uh[b] - h)
-            for j in range(others):
-                o = (i + 1 + j) % n
-                ox, oy = sxy[b, o, 0] - x, sxy[b, o, 1] - y
-                out[b, i, 3 + 2 * j] = _dist01(math.hypot(ox, oy), scale)
-                out[b, i, 4 + 2 * j] = _angle01(math.atan2(oy, ox) - h)
+        _observe_one(sxy[b], sh[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
+
+
+@numba.njit(cache=True)
+def observe_running_into(sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
+                         outcome: np.ndarray, scale: float, out: np.ndarray) -> None:
+    """As `observe_into`, skipping episodes that have ended (a large batch is mostly finished late on)."""
+    for b in range(sxy.shape[0]):
+        if outcome[b] == 0:
+            _observe_one(sxy[b], sh[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
 
 
 class Sentinel:
@@ -65,11 +81,11 @@ class Sentinel:
         self.scale = distance_scale_km
 
     def observe(self, truth: Truth) -> np.ndarray:
-        """States (B, n, k) in [0, 1]."""
+        """States (B, n, k) in [0, 1]; zeros for episodes that have ended."""
         b, n = truth.searcher_heading.shape
-        out = np.empty((b, n, self.size))
-        observe_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
-                     self.scale, out)
+        out = np.zeros((b, n, self.size))
+        observe_running_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
+                             truth.outcome, self.scale, out)
         return out
 
     def geometry(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

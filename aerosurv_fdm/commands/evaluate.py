@@ -16,7 +16,6 @@ from aerosurv_fdm.commands.common import (
     seed_of,
 )
 from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.plots import plot_trajectories
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.progress import Progress
 from aerosurv_fdm.sentinel import Sentinel
@@ -50,6 +49,8 @@ def main(args: argparse.Namespace) -> int:
                **result.summary()}
     text = rates_table({args.policy: summary})
     if args.plot_episodes:
+        from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
+
         out = args.out or RUNS_DIR / f"{mission.name}-eval"
         paths = plot_trajectories(result.trajectories, mission.detection.radius_km,
                                   Path(out), f"{args.backend}-{args.policy}")

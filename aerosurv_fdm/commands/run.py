@@ -19,7 +19,6 @@ from aerosurv_fdm.commands.common import (
     seed_of,
 )
 from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.plots import plot_trajectories
 from aerosurv_fdm.policies.baselines import BASELINES
 from aerosurv_fdm.progress import Progress
 from aerosurv_fdm.sentinel import Sentinel
@@ -40,6 +39,8 @@ def main(args: argparse.Namespace) -> int:
     seed = seed_of(args, mission)
     out = RUNS_DIR / f"{mission.name}__s{seed}"
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
+    from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
+
     rows, pictures = {}, []
     for name, cls in BASELINES.items():
         progress = Progress(args.episodes, f"baseline {name}", quiet=args.quiet)

@@ -8,18 +8,33 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from aerosurv_fdm.sentinel import Sentinel
+from aerosurv_fdm.world.physics import wrap
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
 
+@numba.njit(cache=True)
+def _closest(bearing: np.ndarray, deltas: np.ndarray, out: np.ndarray) -> None:
+    for k in range(bearing.size):
+        best, best_err = 0, 10.0
+        for a in range(deltas.size):
+            err = abs(wrap(bearing[k] - deltas[a]))
+            if err < best_err:
+                best, best_err = a, err
+        out[k] = best
+
+
 def closest_action(bearing: np.ndarray, deltas: np.ndarray) -> np.ndarray:
     """The action whose new heading is closest to `bearing` (rad, relative to the host's heading)."""
-    err = np.angle(np.exp(1j * (bearing[..., None] - deltas)))
-    return np.abs(err).argmin(axis=-1)
+    flat = np.ascontiguousarray(bearing, dtype=float).reshape(-1)
+    out = np.empty(flat.size, dtype=np.int64)
+    _closest(flat, deltas, out)
+    return out.reshape(np.shape(bearing))
 
 
 class RandomPolicy:
