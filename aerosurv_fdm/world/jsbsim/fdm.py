@@ -4,8 +4,9 @@ Why: every JSBSim pitfall the project met lives here once (see aircraft/README.m
 before the model is loaded (FCS filters cache it), geodetic latitude, turbine engines started
 after `run_ic`, `fuel_freeze` (feed tanks otherwise run dry within 1-1.6 h), a failed trim
 raised as a `FlightError`, and guards because JSBSim happily flies an aircraft through the
-ground. The gear is retracted (the OV10 cannot trim at 300 km/h with it down). Hot-path
-properties are cached `FGPropertyNode`s (a dict lookup per read otherwise).
+ground. Wind is set after the trim (`do_trim` resets it and fails to trim in it). The gear is
+retracted (the OV10 cannot trim at 300 km/h with it down). Hot-path properties are cached
+`FGPropertyNode`s (a dict lookup per read otherwise).
 """
 
 from __future__ import annotations
@@ -108,8 +109,6 @@ class SearcherFdm:
         alt_m: float,
         course_deg: float,
         tas_ms: float,
-        wind_north_ms: float = 0.0,
-        wind_east_ms: float = 0.0,
     ) -> None:
         self.spec, self.label = spec, label
         fdm = jsbsim.FGFDMExec(None)  # None: the jsbsim package's own data dir
@@ -127,8 +126,6 @@ class SearcherFdm:
         fdm.run_ic()
         n_engines = fdm.get_propulsion().get_num_engines()
         self.exec, self.props = fdm, Props(fdm, n_engines)
-        fdm["atmosphere/wind-north-fps"] = wind_north_ms / FT
-        fdm["atmosphere/wind-east-fps"] = wind_east_ms / FT
         fdm["gear/gear-cmd-norm"] = 0.0  # the shipped ICs have the gear down: udot is then not trimmable
         fdm["propulsion/set-running"] = -1
         fdm["propulsion/fuel_freeze"] = 1
@@ -148,6 +145,11 @@ class SearcherFdm:
             rudder=p.rudder.get_double_value(),
         )
         self.check()
+
+    def set_wind(self, north_ms: float, east_ms: float) -> None:
+        """Set the steady wind (the velocity the air moves with). Ramp it: a step can stall the aircraft."""
+        self.exec["atmosphere/wind-north-fps"] = north_ms / FT
+        self.exec["atmosphere/wind-east-fps"] = east_ms / FT
 
     def run(self, steps: int) -> None:
         """Advance `steps` JSBSim steps with the controls as they are."""

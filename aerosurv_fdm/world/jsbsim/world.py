@@ -52,6 +52,9 @@ if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
 
+WIND_RAMP_S = 60  # a wind step of ~15 m/s upsets the aircraft; it is ramped in over this pre-roll
+
+
 def _ratio(num: float, den: float, what: str) -> int:
     """num/den as an integer, or a MissionError saying which jsbsim fields disagree."""
     k = round(num / den)
@@ -81,6 +84,7 @@ class JsbsimWorld:
         self.tas_ms = mission.searchers.speed_kmh / 3.6
         wind_to = math.radians(cfg.wind_from_deg) + math.pi
         self.wind_ne = (cfg.wind_speed_ms * math.cos(wind_to), cfg.wind_speed_ms * math.sin(wind_to))
+        self.wind_ramp_s = WIND_RAMP_S if cfg.wind_speed_ms > 0.0 else 0.0
         self.truth: Truth | None = None
 
     # -- World protocol ---------------------------------------------------------------------------
@@ -92,7 +96,10 @@ class JsbsimWorld:
         dest = r * np.stack([np.cos(episodes.dest_angle), np.sin(episodes.dest_angle)], axis=1)
         to_dest = dest - entry
         n = len(self.start_heading)
-        lat, lon = self.frame.to_geodetic(self.start_xy[:, 0], self.start_xy[:, 1])
+        back_km = self.tas_ms * self.wind_ramp_s / 1000.0
+        h = self.start_heading
+        xy = self.start_xy - back_km * np.stack([np.cos(h), np.sin(h)], axis=1)
+        lat, lon = self.frame.to_geodetic(xy[:, 0], xy[:, 1])
         course = self.frame.true_course_deg(self.start_heading, lat, lon)
         self.heading_cmd = np.repeat(self.start_heading[None], b, axis=0)
         self.fdms: list[list[SearcherFdm]] = []
@@ -116,6 +123,7 @@ class JsbsimWorld:
             radius_km=r,
         )
         self._sense()
+        self._ramp_wind()
         self._open_step()
         return self.truth
 
@@ -163,8 +171,7 @@ class JsbsimWorld:
     def _searcher(self, label: str, lat: float, lon: float, course_deg: float) -> SearcherFdm:
         cfg = self.cfg
         return SearcherFdm(self.spec, label, rate_hz=cfg.rate_hz, lat_deg=lat, lon_deg=lon,
-                           alt_m=cfg.altitude_m, course_deg=course_deg, tas_ms=self.tas_ms,
-                           wind_north_ms=self.wind_ne[0], wind_east_ms=self.wind_ne[1])
+                           alt_m=cfg.altitude_m, course_deg=course_deg, tas_ms=self.tas_ms)
 
     def _autopilot(self, fdm: SearcherFdm) -> Autopilot:
         cfg = self.cfg
@@ -183,6 +190,16 @@ class JsbsimWorld:
             course = np.radians(self.frame.true_course_deg(self.heading_cmd[e], ll[:, 0], ll[:, 1]))
             for pilot, c in zip(self.pilots[e], course):
                 pilot.set_course(float(c))
+
+    def _ramp_wind(self) -> None:
+        """Pre-roll: the aircraft start `wind_ramp_s` up-track of their start points and fly there while
+        the wind ramps from zero, so that episode time 0 finds them at their start, settled in the wind."""
+        steps = round(self.wind_ramp_s / self.sample_s)
+        for k in range(1, steps + 1):
+            for fdm in (f for row in self.fdms for f in row):
+                fdm.set_wind(self.wind_ne[0] * k / steps, self.wind_ne[1] * k / steps)
+            self._fly_sample()
+            self._sense()
 
     def _fly_sample(self) -> None:
         """One sample period of flight for every running aircraft, then the guards."""

@@ -1,0 +1,153 @@
+"""The JSBSim world against the kinematic one: same protocol, endpoints per action, several FDMs, guards."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.mission import MissionError
+from aerosurv_fdm.world.base import Episodes, Outcome
+from aerosurv_fdm.world.jsbsim.errors import FlightError
+from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+from aerosurv_fdm.world.kinematic import KinematicWorld
+
+# Three searchers far from the centre (north rotation up to ~2.5 deg), the UFV never seen nor ending.
+QUIET = (
+    "searchers.positions_km=[[250, -80], [-60, 240], [-200, -150]]",
+    "searchers.start_heading=explicit",
+    "searchers.headings_deg=[100, -30, 200]",
+    "detection.radius_km=0.001",
+    "failures.reached=false",
+    "failures.escaped=false",
+    "failures.t_max=1000",
+)
+EPISODE = Episodes(np.array([0.3]), np.array([2.5]))
+ACTION_OF = {-90.0: 0, -45.0: 1, 0.0: 2, 45.0: 3, 90.0: 4}
+
+
+def load(*extra: str) -> mission_mod.Mission:
+    return mission_mod.load("smoke", QUIET + extra)
+
+
+@pytest.fixture(scope="module")
+def endpoints() -> dict[float, np.ndarray]:
+    """|JSBSim - kinematic| per searcher after one 0.1 h step, for each action."""
+    m = load()
+    out = {}
+    for delta, a in ACTION_OF.items():
+        worlds = [KinematicWorld(m), JsbsimWorld(m)]
+        ends = []
+        for w in worlds:
+            w.reset(EPISODE)
+            ends.append(w.step(np.full((1, 3), a)).searcher_xy[0].copy())
+        out[delta] = np.hypot(*(ends[1] - ends[0]).T)
+    return out
+
+
+@pytest.mark.parametrize(("delta", "limit_km"), [(90, 2.0), (-90, 2.0), (45, 0.8), (-45, 0.8), (0, 0.1)])
+def test_one_step_lands_near_the_kinematic_endpoint(endpoints: dict, delta: float, limit_km: float) -> None:
+    assert endpoints[float(delta)].max() <= limit_km
+
+
+def test_turn_gap_is_the_turn_radius_effect(endpoints: dict) -> None:
+    """The 90 deg gap is ~1.15 R + roll-in (1.4-1.9 km), not a mapping error: 0 deg is 30x smaller."""
+    assert np.all((endpoints[90.0] > 1.3) & (endpoints[90.0] < 1.9))
+    assert endpoints[0.0].max() < endpoints[90.0].min() / 10.0
+
+
+def test_positive_action_turns_left() -> None:
+    m = load()
+    w = JsbsimWorld(m)
+    tr = w.reset(EPISODE)
+    h0 = tr.searcher_heading.copy()
+    tr = w.step(np.full((1, 3), ACTION_OF[90.0]))
+    turned = (tr.searcher_heading - h0 + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(turned, np.pi / 2, atol=math.radians(0.5))
+
+
+def test_several_fdms_match_one_alone() -> None:
+    """Two episodes in one world, and a world of its own, fly bit-identical searchers."""
+    m = load()
+    actions = [0, 4, 1, 3]
+    both = JsbsimWorld(m)
+    tr2 = both.reset(Episodes(np.array([0.3, 0.3]), np.array([2.5, 2.5])))
+    alone = JsbsimWorld(m)
+    tr1 = alone.reset(EPISODE)
+    for a in actions:
+        tr2 = both.step(np.array([[a, 2, 4 - a], [a, 2, 4 - a]]))
+        tr1 = alone.step(np.array([[a, 2, 4 - a]]))
+    assert np.array_equal(tr2.searcher_xy[0], tr1.searcher_xy[0])
+    assert np.array_equal(tr2.searcher_xy[1], tr1.searcher_xy[0])
+
+
+def test_truth_has_the_protocol_shapes_and_outcomes_end() -> None:
+    """With the paper's rules an episode ends in a valid outcome; finished episodes stop moving."""
+    m = mission_mod.load("smoke")
+    w = JsbsimWorld(m)
+    tr = w.reset(Episodes(np.array([0.0, 1.0]), np.array([np.pi, 4.0])))
+    assert tr.searcher_xy.shape == (2, 3, 2) and tr.searcher_heading.shape == (2, 3)
+    np.testing.assert_allclose(tr.searcher_xy[0], KinematicWorld(m).reset(EPISODE).searcher_xy[0], atol=1e-6)
+    while tr.running.any():
+        frozen = ~tr.running
+        before = tr.searcher_xy[frozen].copy()
+        tr = w.step(np.full((2, 3), 2))
+        assert np.array_equal(tr.searcher_xy[frozen], before)
+    assert set(tr.outcome.tolist()) <= {int(o) for o in Outcome if o != Outcome.RUNNING}
+
+
+def test_advance_and_set_course_fly_a_commanded_true_course() -> None:
+    """The MAVLink path: a true course handed over mid-step, flown in 10 s pieces."""
+    m = load()
+    w = JsbsimWorld(m)
+    w.reset(EPISODE)
+    w.set_course(0, 1, 135.0)
+    for _ in range(12):
+        w.advance(10.0)
+    s = w.flight_state(0, 1)
+    assert s["track_true_deg"] == pytest.approx(135.0, abs=0.5)
+    assert w.truth.t[0] == 0 and w.time_s == pytest.approx(120.0)
+    for key in ("lat_deg", "lon_deg", "alt_m", "tas_ms", "groundspeed_ms", "roll_deg", "pitch_deg",
+                "yaw_deg", "climb_ms", "x_km", "y_km"):
+        assert math.isfinite(s[key])
+    w.advance(240.0)
+    assert w.truth.t[0] == 1  # the decision step closed after 0.1 h of flight
+
+
+def test_wind_is_flown_as_a_ground_track() -> None:
+    """In a 15 m/s crosswind the searcher still goes where the plane model says (track hold, crab)."""
+    calm, windy = load(), load("jsbsim.wind_speed_ms=15", "jsbsim.wind_from_deg=0")
+    ends = []
+    for m in (calm, windy):
+        w = JsbsimWorld(m)
+        w.reset(EPISODE)
+        ends.append(w.step(np.full((1, 3), 2)).searcher_xy[0].copy())
+        crab = w.flight_state(0, 2)["yaw_deg"] - w.flight_state(0, 2)["track_true_deg"]
+        assert (abs(crab) > 5.0) == (m is windy)  # course ~250 deg: wind from 360 is mostly across
+    start = KinematicWorld(calm).reset(EPISODE).searcher_xy[0]
+    heading = np.radians([100.0, -30.0, 200.0])
+    d = ends[1] - start
+    cross = -d[:, 0] * np.sin(heading) + d[:, 1] * np.cos(heading)
+    assert np.abs(cross).max() < 0.3  # km off the planned line after 30 km
+
+
+def test_guard_stops_the_world_with_the_searcher_named() -> None:
+    m = load()
+    w = JsbsimWorld(m)
+    w.reset(EPISODE)
+
+    def dive() -> None:
+        p = w.fdms[0][2].props
+        p.elevator.set_double_value(1.0)
+        p.throttles[0].set_double_value(0.0)
+
+    w.pilots[0][2].update = dive
+    with pytest.raises(FlightError, match="searcher 2 of episode 0"):
+        w.step(np.full((1, 3), 2))
+
+
+def test_rates_that_do_not_divide_are_mission_errors() -> None:
+    with pytest.raises(MissionError, match="rate_hz / autopilot_hz"):
+        JsbsimWorld(load("jsbsim.autopilot_hz=7"))
