@@ -47,6 +47,8 @@ def main(args: argparse.Namespace) -> int:
     progress.close()
     summary = {"mission": mission.name, "policy": args.policy, "backend": args.backend, "seed": seed,
                **result.summary()}
+    if args.backend == "jsbsim":  # simulated flight time / wall time, whole episodes (all searchers at once)
+        summary["realtime_factor"] = round(float(result.steps.sum()) * mission.dt_h * 3600.0 / result.wall_s, 1)
     text = rates_table({args.policy: summary})
     if args.plot_episodes:
         from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing

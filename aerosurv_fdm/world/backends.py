@@ -18,4 +18,8 @@ def make_world(mission: Mission, backend: str = "kinematic", radius_km: float | 
         from aerosurv_fdm.world.kinematic import KinematicWorld
 
         return KinematicWorld(mission, radius_km)
+    if backend == "jsbsim":
+        from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+
+        return JsbsimWorld(mission, radius_km)
     raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
