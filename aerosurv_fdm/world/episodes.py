@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aerosurv_fdm.world.base import Episodes
+from aerosurv_fdm.world.base import Episodes, Outcome, Truth
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -43,3 +43,22 @@ def searcher_start(mission: Mission) -> tuple[np.ndarray, np.ndarray]:
         outward = np.arctan2(xy[:, 1], xy[:, 0])
         heading = outward if s.start_heading == "outward" else outward + np.pi
     return xy, (heading + np.pi) % (2 * np.pi) - np.pi
+
+
+def initial_truth(episodes: Episodes, start_xy: np.ndarray, start_heading: np.ndarray, radius_km: float) -> Truth:
+    """Every episode at t = 0: searchers at their start, the UFV on the rim heading straight at its destination."""
+    b = len(episodes)
+    entry = radius_km * np.stack([np.cos(episodes.entry_angle), np.sin(episodes.entry_angle)], axis=1)
+    dest = radius_km * np.stack([np.cos(episodes.dest_angle), np.sin(episodes.dest_angle)], axis=1)
+    to_dest = dest - entry
+    return Truth(
+        searcher_xy=np.repeat(start_xy[None], b, axis=0),
+        searcher_heading=np.repeat(start_heading[None], b, axis=0),
+        ufv_xy=entry.copy(),
+        ufv_heading=np.arctan2(to_dest[:, 1], to_dest[:, 0]),
+        dest_xy=dest,
+        entry_xy=entry,
+        t=np.zeros(b, dtype=np.int64),
+        outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
+        radius_km=radius_km,
+    )

@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from aerosurv_fdm.world import physics
-from aerosurv_fdm.world.base import Episodes, Outcome, Truth
-from aerosurv_fdm.world.episodes import searcher_start
+from aerosurv_fdm.world.base import Episodes, Truth
+from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -30,21 +30,7 @@ class KinematicWorld:
         self.truth: Truth | None = None
 
     def reset(self, episodes: Episodes) -> Truth:
-        b, r = len(episodes), self.radius_km
-        entry = r * np.stack([np.cos(episodes.entry_angle), np.sin(episodes.entry_angle)], axis=1)
-        dest = r * np.stack([np.cos(episodes.dest_angle), np.sin(episodes.dest_angle)], axis=1)
-        to_dest = dest - entry
-        self.truth = Truth(
-            searcher_xy=np.repeat(self.start_xy[None], b, axis=0),
-            searcher_heading=np.repeat(self.start_heading[None], b, axis=0),
-            ufv_xy=entry.copy(),
-            ufv_heading=np.arctan2(to_dest[:, 1], to_dest[:, 0]),
-            dest_xy=dest,
-            entry_xy=entry,
-            t=np.zeros(b, dtype=np.int64),
-            outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
-            radius_km=r,
-        )
+        self.truth = initial_truth(episodes, self.start_xy, self.start_heading, self.radius_km)
         return self.truth
 
     def step(self, actions: np.ndarray) -> Truth:
