@@ -1,10 +1,10 @@
 """Compact, validated, atomically written checkpoints of the learner.
 
-Why: the dense tables are 290 MB for K = 10^7, but an episode only touches rows near the states it
-visited, so a checkpoint stores bitmasks of the touched weight rows and visited E cells plus those rows
-only. One .npz (no pickles) holds the arrays and a JSON metadata record with a format version, the
-grid, a hash of the mission sections that define what was learnt, and a SHA-256 of every array, so a
-truncated, corrupt or foreign file raises CheckpointError instead of loading garbage weights.
+Why: the dense tables are 290 MB for K = 10^7, but W is known exactly from either the rows ever
+touched (with a bitmask) or the log of every update (replayed on load), whichever is smaller, and E
+only from the cells visited. One .npz (no pickles) holds those arrays and a JSON metadata record with a
+format version, the grid, a hash of the mission sections that define what was learnt and a SHA-256
+of every array, so a truncated, corrupt or foreign file raises CheckpointError, never garbage weights.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.learn.psev import Tables
+from aerosurv_fdm.learn.psev import Tables, replay
 from aerosurv_fdm.learn.rbf import RbfGrid
 from aerosurv_fdm.mission import Mission
 
@@ -48,16 +48,19 @@ def _digest(array: np.ndarray) -> str:
 
 
 def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int:
-    """Write the checkpoint atomically (temporary file, fsync, os.replace); return its size in bytes."""
+    """Write the checkpoint atomically (temporary file, fsync, os.replace); return its size in bytes.
+
+    W is stored in the smaller of two exact forms: the update log (replayed on load) or the touched rows.
+    """
     seen = tables.e_cnt > 0
-    arrays = {
-        "w_mask": np.packbits(tables.touched),
-        "w_rows": tables.w[tables.touched],
-        "e_mask": np.packbits(seen),
-        "e_sum": tables.e_sum[seen],
-        "e_cnt": tables.e_cnt[seen],
-    }
-    record = {"format": FORMAT, "version": VERSION, "grid": asdict(grid),
+    arrays = {"e_mask": np.packbits(seen), "e_sum": tables.e_sum[seen], "e_cnt": tables.e_cnt[seen]}
+    if tables.log is not None and tables.log.nbytes < tables.rows_nbytes:
+        form = "log"
+        arrays["log_s"], arrays["log_a"], arrays["log_step"] = tables.log.arrays()
+    else:
+        form = "rows"
+        arrays["w_mask"], arrays["w_rows"] = np.packbits(tables.touched), tables.w[tables.touched]
+    record = {"format": FORMAT, "version": VERSION, "grid": asdict(grid), "weights": form,
               "sha256": {k: _digest(v) for k, v in arrays.items()}, **meta}
     arrays["meta"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
     path = Path(path)
@@ -110,14 +113,26 @@ def load(path: Path, grid: RbfGrid, mission: Mission | None) -> tuple[Tables, di
     for name, digest in record["sha256"].items():
         if _digest(arrays[name]) != digest:
             raise CheckpointError(f"{where}: array '{name}' fails its checksum (corrupt file)")
-    k = grid.units
     tables = Tables.zeros(grid)
     try:
-        tables.touched[:] = np.unpackbits(arrays["w_mask"], count=k).astype(bool)
-        seen = np.unpackbits(arrays["e_mask"], count=k).astype(bool)
-        tables.w[tables.touched] = arrays["w_rows"]
+        seen = np.unpackbits(arrays["e_mask"], count=grid.units).astype(bool)
         tables.e_sum[seen] = arrays["e_sum"]
         tables.e_cnt[seen] = arrays["e_cnt"]
-    except (ValueError, IndexError) as exc:
+        if record.get("weights") == "log":
+            log_s, log_a, log_step = arrays["log_s"], arrays["log_a"], arrays["log_step"]
+            if log_s.ndim != 2 or log_s.shape[1] != grid.inputs or not len(log_s) == len(log_a) == len(
+                log_step
+            ):
+                raise ValueError("update log arrays of inconsistent shapes")
+            if len(log_a) and (log_a.min() < 0 or log_a.max() >= grid.n_actions):
+                raise ValueError("update log names an action the grid does not have")
+            replay(tables.w, tables.touched, log_s, log_a, log_step, grid.centres, grid.r_cut, grid.sigma,
+                   *grid.scratch(), np.empty(grid.box, np.int64), np.empty(grid.box))
+            tables.log.append(log_s, log_a, log_step)
+        else:
+            tables.touched[:] = np.unpackbits(arrays["w_mask"], count=grid.units).astype(bool)
+            tables.w[tables.touched] = arrays["w_rows"]
+            tables.log = None
+    except (ValueError, IndexError, KeyError) as exc:
         raise CheckpointError(f"{where}: arrays do not fit the grid ({exc})") from None
     return tables, record

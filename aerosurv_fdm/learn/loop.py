@@ -30,8 +30,11 @@ def train_chunk(w, touched, e_sum, e_cnt,
                 sxy, sh, uxy, uh, dest, t, outcome,
                 deltas, params, scale, reward_r, diameter,
                 temps, uniforms, k_inputs, centres, r_cut, sigma, box, eta, gamma,
-                idx_a, d2_a, idx_b, d2_b) -> None:
+                idx_a, d2_a, idx_b, d2_b, log_s, log_a, log_step):
     """Run, and learn from, every episode of a chunk; world arrays (B, ...) advance in place.
+
+    Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
+    as needed and are returned with the number of records: (log_s, log_a, log_step, count).
 
     uniforms (B, t_cap, n): one number per decision, t_cap at least the world's step limit;
     temps (B,): Boltzmann temperature per episode.
@@ -44,12 +47,15 @@ def train_chunk(w, touched, e_sum, e_cnt,
     rew = np.empty((1, n))
     wv = np.empty(n_actions)
     pbuf = np.empty(n_actions)
+    states = np.empty((t_cap, n, k_inputs))
+    steps = np.empty((t_cap, n))
     actions = np.empty((t_cap, n), np.int64)
     cells = np.empty((t_cap, n), np.int64)
     starts = np.empty((t_cap, n), np.int64)
     counts = np.empty((t_cap, n), np.int64)
     idx = np.empty(max(16 * box, 1 << 16), np.int64)
     phi = np.empty(idx.shape[0])
+    logged = 0
     for e in range(sxy.shape[0]):
         used = 0
         tau = 0
@@ -62,6 +68,7 @@ def train_chunk(w, touched, e_sum, e_cnt,
                     idx = _grown(idx, used + box)
                     phi = _grown(phi, used + box)
                 s = obs[0, i]
+                states[tau, i] = s
                 cnt = neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, used)
                 action_weights(w, idx, phi, used, cnt, wv)
                 a = select(wv, temps[e], uniforms[e, tau, i], pbuf)
@@ -76,4 +83,18 @@ def train_chunk(w, touched, e_sum, e_cnt,
             tau += 1
         physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
         update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
-                       gamma, eta)
+                       gamma, eta, steps)
+        if logged + tau * n > log_a.shape[0]:
+            need = logged + tau * n
+            log_a = _grown(log_a, need)
+            log_step = _grown(log_step, need)
+            grown = np.empty((log_a.shape[0], k_inputs))
+            grown[:logged] = log_s[:logged]
+            log_s = grown
+        for tt in range(tau - 1, -1, -1):
+            for i in range(n):
+                log_s[logged] = states[tt, i]
+                log_a[logged] = actions[tt, i]
+                log_step[logged] = steps[tt, i]
+                logged += 1
+    return log_s, log_a, log_step, logged

@@ -9,28 +9,64 @@ same E. One set of tables serves every searcher (one shared network).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba as nb
 import numpy as np
 
-from aerosurv_fdm.learn.rbf import RbfGrid
+from aerosurv_fdm.learn.rbf import RbfGrid, neighbours
+
+
+@dataclass
+class UpdateLog:
+    """Every update since zero weights, as (state, action, eta * delta): a compact exact record of W.
+
+    Why: in 7 inputs an episode touches thousands of rows, so after 20 000 episodes most of the 10^7
+    rows are touched and storing them costs ~150 MB, while the updates that made them are ~27 MB.
+    """
+
+    inputs: int
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=list)
+    nbytes: int = 0
+
+    def append(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
+        self.parts.append((s.copy(), a.astype(np.int16), step.copy()))
+        self.nbytes += s.nbytes + 2 * len(a) + step.nbytes
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if not self.parts:
+            return np.empty((0, self.inputs)), np.empty(0, np.int16), np.empty(0)
+        return tuple(np.concatenate([p[j] for p in self.parts]) for j in range(3))
 
 
 @dataclass
 class Tables:
-    """The learner's mutable state: weights, which rows were ever updated, and E as sum and count."""
+    """The learner's mutable state: weights, which rows were ever updated, E as sum and count, the log."""
 
     w: np.ndarray  # (K, N) float32 connection weights
-    touched: np.ndarray  # (K,) bool: row updated at least once (what a checkpoint stores)
+    touched: np.ndarray  # (K,) bool: row updated at least once
     e_sum: np.ndarray  # (K,) float32 sum of rewards per cell
     e_cnt: np.ndarray  # (K,) int32 searcher-episodes per cell
+    log: UpdateLog | None  # None once it is no smaller than the dense rows (or unknown after a resume)
 
     @classmethod
     def zeros(cls, grid: RbfGrid) -> Tables:
         k = grid.units
         return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.bool_),
-                   np.zeros(k, np.float32), np.zeros(k, np.int32))
+                   np.zeros(k, np.float32), np.zeros(k, np.int32), UpdateLog(grid.inputs))
+
+    @property
+    def rows_nbytes(self) -> int:
+        """Size of the touched rows plus their bitmask (the other checkpoint form)."""
+        return int(self.touched.sum()) * self.w.shape[1] * 4 + len(self.touched) // 8
+
+    def record(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
+        """Keep a chunk's updates while the log is the smaller exact record of W."""
+        if self.log is None:
+            return
+        self.log.append(s, a, step)
+        if self.log.nbytes > self.w.nbytes + len(self.touched) // 8:
+            self.log = None  # the log only grows; it can never again beat the rows
 
     def reset_expected(self) -> None:
         """Forget E (a transfer-learning stage keeps W only)."""
@@ -46,22 +82,30 @@ def expected(e_sum, e_cnt, cell) -> float:
 
 
 @nb.njit(cache=True)
+def apply_step(w, touched, idx, phi, start, count, action, step) -> None:
+    """w_k^a += step * phi_k over one state's listed units (step = eta * delta)."""
+    for p in range(start, start + count):
+        k = idx[p]
+        w[k, action] += step * phi[p]
+        touched[k] = True
+
+
+@nb.njit(cache=True)
 def update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rewards,
-                   gamma, eta) -> None:
+                   gamma, eta, steps) -> None:
     """Apply Eq. 2 for decisions t = 1..tau of every searcher (arrays (t, i), 0-based t), then E.
 
-    The last action gets weight gamma^0 = 1. rewards[i] is searcher i's R of Eq. 1.
+    The last action gets weight gamma^0 = 1; rewards[i] is searcher i's R of Eq. 1. The update order
+    (t from tau down, then i) is fixed, and each eta * delta is written to steps[t, i], so the update
+    log replays to the same float32 weights bit for bit.
     """
     n = rewards.shape[0]
     g = 1.0
     for t in range(tau - 1, -1, -1):
         for i in range(n):
             step = eta * g * (rewards[i] - expected(e_sum, e_cnt, cells[t, i]))
-            a = actions[t, i]
-            for p in range(starts[t, i], starts[t, i] + counts[t, i]):
-                k = idx[p]
-                w[k, a] += step * phi[p]
-                touched[k] = True
+            steps[t, i] = step
+            apply_step(w, touched, idx, phi, starts[t, i], counts[t, i], actions[t, i], step)
         g *= gamma
     for i in range(n):
         for t in range(tau):
@@ -74,3 +118,11 @@ def update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts
             if not seen:
                 e_sum[cell] += rewards[i]
                 e_cnt[cell] += 1
+
+
+@nb.njit(cache=True)
+def replay(w, touched, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi):
+    """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit."""
+    for m in range(log_s.shape[0]):
+        cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, 0)
+        apply_step(w, touched, idx, phi, 0, cnt, log_a[m], log_step[m])

@@ -109,6 +109,7 @@ class Trainer:
         total = sum(s.episodes for s in plan)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "mission.yaml").write_text(mission_io.dumps(self.mission), encoding="utf-8")
+        self.tables = tables
         started = time.perf_counter()
         trained = self._train(tables, plan, done, total, rows, gen_ep, gen_pol, ckpt)
         wall = time.perf_counter() - started
@@ -123,6 +124,7 @@ class Trainer:
                gen_ep: np.random.Generator, gen_pol: np.random.Generator, ckpt: Path) -> int:
         grid, lr = self.grid, self.mission.learner
         scratch = grid.scratch()
+        log_buffers = (np.empty((0, grid.inputs)), np.empty(0, np.int64), np.empty(0))
         worlds: dict[float, KinematicWorld] = {}
         block = _Block()
         trained = 0
@@ -137,12 +139,14 @@ class Trainer:
             if chunk.new_stage:
                 tables.reset_expected()
             t0 = time.perf_counter()
-            train_chunk(tables.w, tables.touched, tables.e_sum, tables.e_cnt,
+            log_s, log_a, log_step, logged = train_chunk(tables.w, tables.touched, tables.e_sum, tables.e_cnt,
                         truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
                         truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
                         self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
                         temps, uniforms, grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box,
-                        self.eta, lr.gamma, *scratch)
+                        self.eta, lr.gamma, *scratch, *log_buffers)
+            tables.record(log_s[:logged], log_a[:logged], log_step[:logged])
+            log_buffers = (log_s, log_a, log_step)
             block.add(truth.t, truth.outcome, time.perf_counter() - t0)
             trained += n
             if chunk.ends_block:

@@ -1,0 +1,52 @@
+"""The truncated RBF sum against the dense one (Eq. 3-4), the cell index and the automatic eta."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aerosurv_fdm.learn.rbf import RbfGrid, action_weights, auto_eta, cell_index, dense_phi, neighbours
+
+
+def _sparse(grid: RbfGrid, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    idx, phi = np.empty(grid.box, np.int64), np.empty(grid.box)
+    n = neighbours(s, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx, phi, 0)
+    return idx[:n], phi[:n]
+
+
+@pytest.mark.parametrize("inputs, centres", [(3, 10), (4, 7), (2, 25)])
+def test_sparse_enumerates_exactly_the_ball_and_matches_the_dense_sum(inputs, centres):
+    grid = RbfGrid(inputs, centres, 0.142, 1e-5, 5)
+    rng = np.random.default_rng(3)
+    w = rng.normal(size=(grid.units, 5)).astype(np.float32)
+    states = np.vstack([rng.random((40, inputs)), np.zeros(inputs), np.ones(inputs)])
+    for s in states:
+        idx, phi = _sparse(grid, s)
+        dense = dense_phi(s, grid)
+        inside = np.flatnonzero(dense >= grid.eps)
+        assert np.array_equal(np.sort(idx), inside)
+        np.testing.assert_allclose(phi, dense[idx], rtol=1e-12)
+        out = np.empty(5)
+        action_weights(w, idx, phi, 0, len(idx), out)
+        full = dense @ w.astype(float)
+        # what the cut-off drops is below eps per unit
+        bound = grid.eps * np.abs(w[dense < grid.eps]).sum(axis=0)
+        assert np.all(np.abs(out - full) <= bound + 1e-9)
+
+
+def test_cell_index_is_the_nearest_centre_row_major():
+    grid = RbfGrid(3, 10, 0.142, 1e-5, 5)
+    s = np.array([0.04, 0.55, 1.0])
+    assert cell_index(s, 10) == 0 * 100 + 5 * 10 + 9
+    d2 = (dense_phi(s, grid))
+    assert cell_index(s, 10) == int(np.argmax(d2))
+
+
+def test_box_bounds_the_candidates_and_eta_is_positive():
+    grid = RbfGrid(7, 10, 0.142, 1e-5, 5)
+    assert grid.box == 5**7
+    assert abs(grid.r_cut - 0.142**2 * np.log(1e5)) < 1e-15
+    small = RbfGrid(3, 10, 0.142, 1e-5, 5)
+    eta = auto_eta(small)
+    assert 1.0 < eta < 1e4
+    assert auto_eta(small) == eta  # depends on the grid only

@@ -1,0 +1,65 @@
+"""A training run killed with SIGKILL and resumed ends exactly where an uninterrupted run does."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.learn import checkpoint
+from aerosurv_fdm.learn.checkpoint import CheckpointError
+from aerosurv_fdm.learn.rbf import RbfGrid
+from aerosurv_fdm.learn.trainer import Trainer
+
+EPISODES = 20_000
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _metrics(run: Path) -> list[dict[str, str]]:
+    with open(run / "metrics.csv", newline="") as fh:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
+
+
+def _train(out: Path, *extra: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "aerosurv_fdm.cli", "train", "smoke", "--episodes", str(EPISODES),
+           "--out", str(out), "--quiet", *extra]
+    return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+
+def _done(out: Path) -> int:
+    try:
+        return checkpoint.read_meta(out)["episodes_done"]
+    except CheckpointError:
+        return 0
+
+
+def test_kill_and_resume_is_identical(tmp_path):
+    mission = mission_mod.load("smoke")
+    reference = Trainer(mission, tmp_path / "ref", episodes=EPISODES)
+    reference.run()
+
+    out = tmp_path / "killed"
+    proc = _train(out)
+    deadline = time.monotonic() + 120
+    while _done(out) < 500 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_at = _done(out)
+    assert 0 < killed_at < EPISODES, f"killed at {killed_at}: the run was not interrupted mid-way"
+
+    resumed = _train(out, "--resume")
+    assert resumed.wait(timeout=300) == 0, resumed.stderr.read().decode()
+    assert _metrics(out) == _metrics(tmp_path / "ref")
+    grid = RbfGrid.from_mission(mission)
+    tables, meta = checkpoint.load(out, grid, mission)
+    assert meta["episodes_done"] == EPISODES
+    assert np.array_equal(tables.w, reference.tables.w)
+    assert np.array_equal(tables.e_sum, reference.tables.e_sum)
