@@ -12,7 +12,8 @@ re-derived from that heading at every sample (north rotation, up to 2.7 deg at 3
 Decision step (0.1 h): action delta -> new plane heading = commanded heading + delta (the last
 command, not the measured track, so small tracking errors do not accumulate); the autopilot
 turns onto it and flies it straight for the rest of the step. Searcher positions are sampled at
-`detection_hz` (1 Hz by default) and the guards run at every sample.
+`detection_hz` (1 Hz by default) and the guards run at every sample; the true-course commands
+are re-derived every 10 s and whenever a heading changes.
 
 UFV: as in the kinematic model it re-steers once per decision step, reacting to the searchers'
 positions at the end of the step (the physics.py force law), then flies straight at constant
@@ -52,6 +53,7 @@ if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
 
+STEER_S = 10.0  # north-rotation update of the course commands: < 0.01 deg change in 10 s of flight
 WIND_RAMP_S = 60  # a wind step of ~15 m/s upsets the aircraft; it is ramped in over this pre-roll
 
 
@@ -84,6 +86,7 @@ class JsbsimWorld:
         self.tas_ms = mission.searchers.speed_kmh / 3.6
         wind_to = math.radians(cfg.wind_from_deg) + math.pi
         self.wind_ne = (cfg.wind_speed_ms * math.cos(wind_to), cfg.wind_speed_ms * math.sin(wind_to))
+        self.steer_every = max(1, round(STEER_S / self.sample_s))
         self.wind_ramp_s = WIND_RAMP_S if cfg.wind_speed_ms > 0.0 else 0.0
         self.truth: Truth | None = None
 
@@ -132,6 +135,7 @@ class JsbsimWorld:
         tr = self.truth
         run = tr.running
         self.heading_cmd[run] = wrap_pi(self.heading_cmd[run] + self.deltas[np.asarray(actions)[run]])
+        self._sense()
         self.advance((self.samples_per_step - self.sample_k) * self.sample_s)
         return tr
 
@@ -145,7 +149,7 @@ class JsbsimWorld:
             self._fly_sample()
             self.time_s += self.sample_s
             self.sample_k += 1
-            self._sense()
+            self._sense(steer=self.sample_k % self.steer_every == 0 or self.sample_k == self.samples_per_step)
             self._record()
             if self.sample_k == self.samples_per_step:
                 self._close_step()
@@ -157,6 +161,7 @@ class JsbsimWorld:
         s = self.fdms[b][i].props
         lat, lon = s.lat.get_double_value(), s.lon.get_double_value()
         self.heading_cmd[b, i] = self.frame.plane_heading(course_true_deg, lat, lon)
+        self._sense()
 
     def flight_state(self, b: int, i: int) -> dict[str, float]:
         """The aircraft's state (SI, degrees) plus its plane position (km) and heading (rad)."""
@@ -178,18 +183,20 @@ class JsbsimWorld:
         return Autopilot(fdm, dt=self.ap_every / cfg.rate_hz, alt_m=cfg.altitude_m, tas_ms=self.tas_ms,
                          bank_limit_deg=cfg.bank_limit_deg, bank_slew_deg_s=cfg.bank_slew_deg_s)
 
-    def _sense(self) -> None:
-        """Read every running aircraft's position and track into the truth (plane km, math angle)."""
+    def _sense(self, steer: bool = True) -> None:
+        """Read every running aircraft's position into the truth (plane km); with `steer` also its track
+        (math angle) and re-derive its true-course command from the plane heading (north rotation)."""
         tr = self.truth
         for e in np.flatnonzero(tr.running):
             ll = np.array([(f.props.lat.get_double_value(), f.props.lon.get_double_value(),
                             math.degrees(f.props.track.get_double_value())) for f in self.fdms[e]])
             x, y = self.frame.to_plane(ll[:, 0], ll[:, 1])
             tr.searcher_xy[e, :, 0], tr.searcher_xy[e, :, 1] = x, y
-            tr.searcher_heading[e] = self.frame.plane_heading(ll[:, 2], ll[:, 0], ll[:, 1])
-            course = np.radians(self.frame.true_course_deg(self.heading_cmd[e], ll[:, 0], ll[:, 1]))
-            for pilot, c in zip(self.pilots[e], course):
-                pilot.set_course(float(c))
+            if steer:
+                tr.searcher_heading[e] = self.frame.plane_heading(ll[:, 2], ll[:, 0], ll[:, 1])
+                course = np.radians(self.frame.true_course_deg(self.heading_cmd[e], ll[:, 0], ll[:, 1]))
+                for pilot, c in zip(self.pilots[e], course):
+                    pilot.set_course(float(c))
 
     def _ramp_wind(self) -> None:
         """Pre-roll: the aircraft start `wind_ramp_s` up-track of their start points and fly there while
