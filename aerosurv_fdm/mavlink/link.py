@@ -33,6 +33,7 @@ Message = Any  # a pymavlink message object; typed loosely so no other module ne
 # --- constants the rest of the package uses ------------------------------------------------------
 TYPE_FIXED_WING = _mav.MAV_TYPE_FIXED_WING
 TYPE_GCS = _mav.MAV_TYPE_GCS
+TYPE_ONBOARD_CONTROLLER = _mav.MAV_TYPE_ONBOARD_CONTROLLER
 AUTOPILOT_ARDUPILOTMEGA = _mav.MAV_AUTOPILOT_ARDUPILOTMEGA
 AUTOPILOT_INVALID = _mav.MAV_AUTOPILOT_INVALID
 STATE_ACTIVE = _mav.MAV_STATE_ACTIVE

@@ -1,0 +1,282 @@
+"""The policy as a MAVLink client: telemetry in, guidance commands out, nothing else.
+
+Why: flown for real, the policy runs on a ground or companion computer and knows only what
+the radio tells it. The pilot rebuilds the sentinel's picture from GLOBAL_POSITION_INT of each
+searcher and the ADSB_VEHICLE report of the UFV, decides once per decision point (recognised
+by time_boot_ms = k * dt, see fleet.py), and sends COMMAND_INT MAV_CMD_GUIDED_CHANGE_HEADING
+with course over ground = reported course - action delta (a positive delta is a left turn).
+Every command is resent until ACKed (bounded), and falls back to COMMAND_LONG on UNSUPPORTED.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from aerosurv_fdm.geodesy import LocalFrame
+from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink.config import MavlinkConfig
+from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
+from aerosurv_fdm.mavlink.vehicle import MODE_GUIDED
+from aerosurv_fdm.policies import Policy
+from aerosurv_fdm.sentinel import Sentinel
+from aerosurv_fdm.world.base import Outcome, Truth
+
+log = logging.getLogger("aerosurv.pilot")
+
+
+@dataclass
+class Fix:
+    """A searcher's last reported position and course."""
+
+    time_ms: int
+    lat_deg: float
+    lon_deg: float
+    course_deg: float
+
+
+@dataclass
+class Pending:
+    """A command waiting for its ACK."""
+
+    sysid: int
+    command: int
+    params: tuple[float, ...]
+    as_int: bool
+    sent_at: float
+    tries: int = 1
+
+
+class Pilot:
+    """Flies n searchers with a policy over one MAVLink transport; call `poll` often."""
+
+    def __init__(
+        self,
+        cfg: MavlinkConfig,
+        policy: Policy,
+        sentinel: Sentinel,
+        frame: LocalFrame,
+        deltas_deg: tuple[float, ...],
+        dt_s: float,
+        n: int,
+        transport: link.Transport,
+        rng: np.random.Generator,
+        key: bytes | None = None,
+    ) -> None:
+        self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
+        self.deltas_deg = np.asarray(deltas_deg, dtype=float)
+        self.dt_ms = int(round(dt_s * 1000))
+        self.transport, self.rng = transport, rng
+        self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
+        self.parser = link.Parser(key)
+        self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
+        self.fixes: dict[int, Fix] = {}
+        self.modes: dict[int, int] = {}
+        self.ufv: dict[int, tuple[float, float, float]] = {}  # decision time -> lat, lon, course
+        self.last_fix_ms: dict[int, int] = {}
+        self.decided_ms = -1
+        self.pending: dict[tuple[int, int], Pending] = {}
+        self._after_mode: dict[int, tuple[float, ...]] = {}
+        self.stats: Counter[str] = Counter()
+        self.outcomes: list[str] = []
+        self.done = False
+        self.bytes_out = 0
+        self._next_heartbeat = 0.0
+
+    # --- output ---------------------------------------------------------------------------------
+
+    def _send(self, frame: bytes) -> None:
+        self.transport.send(frame)
+        self.bytes_out += len(frame)
+
+    def _command(self, p: Pending) -> None:
+        fields = dict(target_system=p.sysid, target_component=1, command=p.command)
+        a = p.params
+        if p.as_int:
+            frame = self.codec.encode(
+                "COMMAND_INT",
+                **fields,
+                frame=link.FRAME_GLOBAL,
+                current=0,
+                autocontinue=0,
+                param1=a[0],
+                param2=a[1],
+                param3=a[2],
+                param4=0.0,
+                x=0,
+                y=0,
+                z=0.0,
+            )
+        else:
+            frame = self.codec.encode(
+                "COMMAND_LONG",
+                **fields,
+                confirmation=p.tries - 1,
+                param1=a[0],
+                param2=a[1],
+                param3=a[2],
+                param4=0.0,
+                param5=0.0,
+                param6=0.0,
+                param7=0.0,
+            )
+        self._send(frame)
+        p.sent_at = time.monotonic()
+
+    def _issue(self, sysid: int, command: int, params: tuple[float, ...], as_int: bool = True) -> None:
+        p = Pending(sysid, command, params, as_int, time.monotonic())
+        self.pending[(sysid, command)] = p
+        self.stats["commands"] += 1
+        self._command(p)
+
+    def _heartbeat(self, now: float) -> None:
+        if now >= self._next_heartbeat:
+            self._next_heartbeat = now + 1.0
+            self._send(
+                self.codec.encode(
+                    "HEARTBEAT",
+                    type=link.TYPE_ONBOARD_CONTROLLER,
+                    autopilot=link.AUTOPILOT_INVALID,
+                    base_mode=0,
+                    custom_mode=0,
+                    system_status=link.STATE_ACTIVE,
+                    mavlink_version=3,
+                )
+            )
+
+    def _resend(self, now: float) -> None:
+        for key, p in list(self.pending.items()):
+            if now - p.sent_at < self.cfg.ack_timeout_s:
+                continue
+            if p.tries > self.cfg.retries:
+                del self.pending[key]
+                self.stats["no_ack"] += 1
+                log.warning("pilot: no ACK from %d for %s", p.sysid, link.command_name(p.command))
+                continue
+            p.tries += 1
+            self.stats["resent"] += 1
+            self._command(p)
+
+    # --- input ----------------------------------------------------------------------------------
+
+    def poll(self, timeout: float = 0.0) -> int:
+        """Handle what was received, resend overdue commands, decide if a decision point is complete.
+
+        Returns the number of datagrams received.
+        """
+        datagrams = self.transport.recv(timeout)
+        for datagram in datagrams:
+            for msg in self.parser.feed(datagram):
+                try:
+                    self._handle(msg)
+                except Exception:  # noqa: BLE001 - the pilot must outlive any message
+                    self.stats["handler_exception"] += 1
+                    log.exception("pilot: %s crashed its handler", msg.get_type())
+        now = time.monotonic()
+        self._heartbeat(now)
+        self._resend(now)
+        self._maybe_decide()
+        return len(datagrams)
+
+    def _handle(self, msg: link.Message) -> None:
+        kind, src = msg.get_type(), msg.get_srcSystem()
+        if kind == "GLOBAL_POSITION_INT" and src in self.ids:
+            lat, lon, hdg = msg.lat / 1e7, msg.lon / 1e7, msg.hdg / 100.0
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180 and 0 <= hdg < 360):
+                self.stats["absurd_telemetry"] += 1
+                return
+            self.fixes[src] = Fix(msg.time_boot_ms, lat, lon, hdg)
+            self.last_fix_ms[src] = msg.time_boot_ms
+        elif kind == "GLOBAL_POSITION_INT":
+            self.last_fix_ms[src] = msg.time_boot_ms
+        elif kind == "ADSB_VEHICLE" and msg.ICAO_address == self.cfg.ufv_icao and src in self.last_fix_ms:
+            self.ufv[self.last_fix_ms[src]] = (msg.lat / 1e7, msg.lon / 1e7, msg.heading / 100.0)
+        elif kind == "HEARTBEAT" and src in self.ids and msg.get_srcComponent() == 1:
+            self.modes[src] = msg.custom_mode
+            if msg.custom_mode != MODE_GUIDED and (src, link.CMD_DO_SET_MODE) not in self.pending:
+                self._issue(src, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
+        elif kind == "COMMAND_ACK" and msg.target_system == self.cfg.pilot_sysid:
+            self._ack(src, msg.command, msg.result)
+        elif kind == "STATUSTEXT" and src == self.cfg.sentinel_sysid:
+            text = msg.text.decode(errors="replace") if isinstance(msg.text, bytes) else str(msg.text)
+            if text == RUN_COMPLETE:
+                self.done = True
+            elif text.startswith("episode"):
+                self.outcomes.append(text)
+
+    def _ack(self, sysid: int, command: int, result: int) -> None:
+        p = self.pending.get((sysid, command))
+        if p is None:
+            self.stats["stray_ack"] += 1
+            return
+        self.stats[f"ack_{result}"] += 1
+        if result == link.RESULT_UNSUPPORTED and p.as_int:
+            p.as_int, p.tries = False, 1  # older autopilots take it only as COMMAND_LONG
+            self.stats["fallback_long"] += 1
+            self._command(p)
+            return
+        if result == link.RESULT_TEMPORARILY_REJECTED and p.tries <= self.cfg.retries:
+            p.tries += 1
+            self._command(p)
+            return
+        del self.pending[(sysid, command)]
+        if command == link.CMD_GUIDED_CHANGE_HEADING and result == link.RESULT_FAILED:
+            self._after_mode[sysid] = p.params  # not in GUIDED (yet): switch, then send it again
+            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
+        elif command == link.CMD_DO_SET_MODE and result == link.RESULT_ACCEPTED and sysid in self._after_mode:
+            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
+        if result != link.RESULT_ACCEPTED:
+            log.warning("pilot: %s refused by %d (result %d)", link.command_name(command), sysid, result)
+
+    # --- deciding -------------------------------------------------------------------------------
+
+    def _maybe_decide(self) -> None:
+        latest = max((f.time_ms for f in self.fixes.values()), default=-1)
+        if latest <= self.decided_ms or latest % self.dt_ms != 0 or latest not in self.ufv:
+            return
+        fixes = [self.fixes.get(s) for s in self.ids]
+        if any(f is None or f.time_ms != latest for f in fixes):
+            return
+        self.decided_ms = latest
+        for stale in [t for t in self.ufv if t < latest]:
+            del self.ufv[stale]
+        states = self.sentinel.observe(self._picture(fixes, self.ufv[latest]))
+        actions = np.asarray(self.policy.act(states, self.rng))[0]
+        self.stats["decisions"] += 1
+        for sysid, fix, a in zip(self.ids, fixes, actions):
+            course = (fix.course_deg - self.deltas_deg[a]) % 360.0
+            course = 0.0 if course >= 360.0 else course
+            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, (0.0, float(course), self.cfg.turn_accel_ms2))
+
+    def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
+        """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
+        lat = np.array([f.lat_deg for f in fixes])
+        lon = np.array([f.lon_deg for f in fixes])
+        x, y = self.frame.to_plane(lat, lon)
+        heading = self.frame.plane_heading(np.array([f.course_deg for f in fixes]), lat, lon)
+        ux, uy = self.frame.to_plane(ufv[0], ufv[1])
+        uh = self.frame.plane_heading(ufv[2], ufv[0], ufv[1])
+        return Truth(
+            searcher_xy=np.stack([x, y], axis=1)[None],
+            searcher_heading=np.asarray(heading)[None],
+            ufv_xy=np.array([[float(ux), float(uy)]]),
+            ufv_heading=np.array([float(uh)]),
+            dest_xy=np.zeros((1, 2)),
+            entry_xy=np.zeros((1, 2)),
+            t=np.zeros(1, dtype=np.int64),
+            outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
+            radius_km=0.0,
+        )
+
+    def run(self, idle_timeout_s: float = 30.0) -> None:
+        """Own-process loop: poll until the fleet announces the end, or nothing arrives for a while."""
+        last_traffic = time.monotonic()
+        while not self.done:
+            if self.poll(0.05):
+                last_traffic = time.monotonic()
+            elif time.monotonic() - last_traffic > idle_timeout_s:
+                raise TimeoutError(f"pilot: nothing received for {idle_timeout_s:.0f} s")
