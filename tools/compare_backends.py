@@ -1,0 +1,195 @@
+"""Sim-to-sim: the same seeded episodes and policy on the kinematic model and in JSBSim.
+
+Why: the policy is trained on straight 0.1 h legs with instant turns; this measures what that
+costs once real aircraft fly it. For each backend: success / reached / escaped / timeout with
+Wilson 95 % intervals, and the paired JSBSim - kinematic difference (same episodes, so a paired
+interval) with its 95 % interval. Along the JSBSim flights it also re-anchors a kinematic
+searcher at every decision (JSBSim position, commanded heading, the same action) and reports
+how far the JSBSim endpoint lands from the kinematic one, per action, for the instant-turn
+model and for the arc turn model (searchers.turn=arc).
+
+Run (numbers quoted in docs/sim-to-sim.md):
+  .venv/bin/python tools/compare_backends.py paper-cond3 --policy pursuit --episodes 1000 --seed 1
+  options: --set KEY=VALUE (both backends), --jsbsim-set KEY=VALUE (JSBSim only), --out DIR
+It writes DIR/<mission>-<policy>-<tag>.json (per-episode outcomes and deviations) and prints markdown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.evaluate import evaluate
+from aerosurv_fdm.policies.resolve import make_policy
+from aerosurv_fdm.sentinel import Sentinel
+from aerosurv_fdm.world import physics
+from aerosurv_fdm.world.base import Episodes, Outcome
+from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.jsbsim.errors import FlightError
+from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+from aerosurv_fdm.world.kinematic import KinematicWorld
+
+OUTCOMES = [o for o in Outcome if o != Outcome.RUNNING]
+FLIGHT_ERROR = -1  # an episode a FlightError stopped (counted, never silently dropped)
+Z95 = 1.959964
+
+
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k/n."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    centre = (p + Z95**2 / (2 * n)) / (1 + Z95**2 / n)
+    half = Z95 * math.sqrt(p * (1 - p) / n + Z95**2 / (4 * n * n)) / (1 + Z95**2 / n)
+    return centre - half, centre + half
+
+
+def paired_difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
+    """Mean of a - b (0/1 indicators of the same episodes) and its normal 95 % interval."""
+    d = a.astype(float) - b.astype(float)
+    half = Z95 * d.std(ddof=1) / math.sqrt(len(d)) if len(d) > 1 else float("nan")
+    return d.mean(), d.mean() - half, d.mean() + half
+
+
+def kinematic_outcomes(mission: mission_mod.Mission, policy_spec: str, episodes: Episodes,
+                       seed: int) -> np.ndarray:
+    """Outcome per episode on the kinematic backend (the evaluation loop every command uses)."""
+    policy = make_policy(policy_spec, mission, greedy=False)
+    result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes,
+                      rng(seed, "policy"))
+    return result.outcomes.astype(np.int64)
+
+
+def jsbsim_flights(mission: mission_mod.Mission, policy_spec: str, episodes: Episodes,
+                   seed: int) -> tuple[np.ndarray, list[dict], float, float]:
+    """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy), wall s, sim s."""
+    policy = make_policy(policy_spec, mission, greedy=False)
+    sentinel, gen = Sentinel.for_mission(mission), rng(seed, "policy")
+    outcomes = np.empty(len(episodes), dtype=np.int64)
+    decisions: list[dict] = []
+    start, sim_s = time.perf_counter(), 0.0
+    for e in range(len(episodes)):
+        world = JsbsimWorld(mission)
+        try:
+            truth = world.reset(episodes.take(slice(e, e + 1)))
+            while truth.running.any():
+                actions = policy.act(sentinel.observe(truth), gen)
+                xy0, h0 = truth.searcher_xy[0].copy(), world.heading_cmd[0].copy()
+                truth = world.step(actions)
+                decisions.append({"xy0": xy0, "h0": h0, "a": actions[0].copy(),
+                                  "xy1": truth.searcher_xy[0].copy()})
+            outcomes[e] = truth.outcome[0]
+            sim_s += world.time_s
+        except FlightError as exc:
+            print(f"episode {e}: {exc}", file=sys.stderr)
+            outcomes[e] = FLIGHT_ERROR
+        if (e + 1) % 50 == 0:
+            print(f"jsbsim {e + 1}/{len(episodes)} episodes, {time.perf_counter() - start:.0f} s",
+                  file=sys.stderr)
+    return outcomes, decisions, time.perf_counter() - start, sim_s
+
+
+def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str) -> dict[float, np.ndarray]:
+    """|JSBSim end - kinematic end| (km) per action; the kinematic searcher re-anchored at each decision."""
+    move = physics._move_searcher  # the kinematic world's own searcher move (instant or arc)
+    m = mission_mod.loads(mission_mod.dumps(mission), overrides=(f"searchers.turn={turn}",))
+    p = physics.pack(m)
+    deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))
+    path = np.empty((4, 2))
+    out: dict[float, list[float]] = {float(d): [] for d in m.actions.deltas_deg}
+    for rec in decisions:
+        for i, a in enumerate(rec["a"]):
+            x, y, _ = move(rec["xy0"][i, 0], rec["xy0"][i, 1], rec["h0"][i], deltas[a], p, path)
+            out[float(m.actions.deltas_deg[a])].append(math.hypot(rec["xy1"][i, 0] - x, rec["xy1"][i, 1] - y))
+    return {d: np.asarray(v) for d, v in out.items()}
+
+
+def rate_rows(name: str, outcomes: np.ndarray) -> dict:
+    n = len(outcomes)
+    row = {"backend": name, "episodes": n}
+    for o in OUTCOMES:
+        k = int((outcomes == o).sum())
+        row[o.name.lower()] = (k / n, *wilson(k, n))
+    row["flight_error"] = int((outcomes == FLIGHT_ERROR).sum())
+    return row
+
+
+def markdown(rows: list[dict], diffs: dict, devs: dict, speed: dict) -> str:
+    lines = ["| backend | " + " | ".join(o.name.lower() for o in OUTCOMES) + " | flight errors |",
+             "|---|" + "---|" * (len(OUTCOMES) + 1)]
+    for r in rows:
+        cells = [f"{100 * r[o.name.lower()][0]:.1f} % [{100 * r[o.name.lower()][1]:.1f}, "
+                 f"{100 * r[o.name.lower()][2]:.1f}]" for o in OUTCOMES]
+        lines.append(f"| {r['backend']} | " + " | ".join(cells) + f" | {r['flight_error']} |")
+    names = [o.name.lower() for o in OUTCOMES]
+    lines += ["", "| JSBSim - kinematic (paired, points) | " + " | ".join(names) + " |",
+              "|---|" + "---|" * len(OUTCOMES)]
+    for ref, d in diffs.items():
+        cells = [f"{100 * d[k][0]:+.1f} [{100 * d[k][1]:+.1f}, {100 * d[k][2]:+.1f}]" for k in names]
+        lines.append(f"| vs {ref} | " + " | ".join(cells) + " |")
+    lines += ["", "| action (deg) | decisions | instant: mean / p95 / max km | arc: mean / p95 / max km |",
+              "|---|---|---|---|"]
+    for delta in devs["instant"]:
+        cells = []
+        for turn in ("instant", "arc"):
+            v = devs[turn][delta]
+            cells.append(f"{v.mean():.3f} / {np.percentile(v, 95):.3f} / {v.max():.3f}" if v.size else "-")
+        lines.append(f"| {delta:+.0f} | {devs['instant'][delta].size} | {cells[0]} | {cells[1]} |")
+    lines += ["", f"JSBSim wall time {speed['wall_s']:.1f} s for {speed['episodes']} episodes "
+              f"({speed['wall_s'] / speed['episodes']:.2f} s per episode, {speed['sim_h']:.1f} simulated h, "
+              f"{speed['rtf_per_aircraft']:.0f}x real time per aircraft)"]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mission")
+    ap.add_argument("--policy", required=True)
+    ap.add_argument("--episodes", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=None)
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--jsbsim-set", dest="jsbsim_overrides", action="append", default=[])
+    ap.add_argument("--tag", default="default", help="label of this comparison in the output file name")
+    ap.add_argument("--out", default="runs/compare")
+    args = ap.parse_args(argv)
+    base = mission_mod.load(args.mission, tuple(args.overrides))
+    flown = mission_mod.load(args.mission, tuple(args.overrides + args.jsbsim_overrides))
+    seed = base.seed if args.seed is None else args.seed
+    episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
+
+    arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
+    kin = {"kinematic": kinematic_outcomes(base, args.policy, episodes, seed),
+           "kinematic-arc": kinematic_outcomes(arc, args.policy, episodes, seed)}
+    jsb, decisions, wall_s, sim_s = jsbsim_flights(flown, args.policy, episodes, seed)
+    rows = [rate_rows(k, v) for k, v in kin.items()] + [rate_rows("jsbsim", jsb)]
+    ok = jsb != FLIGHT_ERROR
+    diffs = {ref: {o.name.lower(): paired_difference(jsb[ok] == o, out[ok] == o) for o in OUTCOMES}
+             for ref, out in kin.items()}
+    devs = {turn: deviations(flown, decisions, turn) for turn in ("instant", "arc")}
+    speed = {"wall_s": wall_s, "episodes": args.episodes, "sim_h": sim_s / 3600.0,
+             "rtf_per_aircraft": sim_s * base.searchers.count / wall_s}
+    print(markdown(rows, diffs, devs, speed))
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {
+        "mission": base.name, "policy": args.policy, "seed": seed, "episodes": args.episodes,
+        "overrides": args.overrides, "jsbsim_overrides": args.jsbsim_overrides, "rows": rows, "diffs": diffs,
+        "deviation_km": {t: {str(d): v.tolist() for d, v in dv.items()} for t, dv in devs.items()},
+        "outcomes": {**{k: v.tolist() for k, v in kin.items()}, "jsbsim": jsb.tolist()}, "speed": speed,
+    }
+    path = out / f"{base.name}-{Path(args.policy).name}-{args.tag}.json"
+    path.write_text(json.dumps(record))
+    print(f"\nwritten {path}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
