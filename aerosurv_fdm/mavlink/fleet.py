@@ -271,8 +271,6 @@ class Fleet:
         """One episode: (outcome, decision steps); `act` = direct guidance, None = wait for MAVLink."""
         truth = self.flight.reset(episode)
         self.telemetry(time.monotonic())  # heartbeats first: a new client learns modes before deciding
-        for v in self.searchers:
-            v.guidance = type(v.guidance)(serial=v.guidance.serial + 1)
         while truth.running[0]:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]

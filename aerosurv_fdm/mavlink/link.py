@@ -130,13 +130,20 @@ def _message_class(name: str) -> type:
 class Codec:
     """Frame encoder of one (system, component): its own sequence counter, optional signing."""
 
-    def __init__(self, sysid: int, compid: int, key: bytes | None = None, link_id: int = 0) -> None:
+    def __init__(
+        self,
+        sysid: int,
+        compid: int,
+        key: bytes | None = None,
+        link_id: int = 0,
+        timestamp: int | None = None,
+    ) -> None:
         self.sysid, self.compid = sysid, compid
         self._mav = _mav.MAVLink(None, sysid, compid)
         if key is not None:
             self._mav.signing.secret_key = key
             self._mav.signing.link_id = link_id
-            self._mav.signing.timestamp = signing_timestamp()
+            self._mav.signing.timestamp = signing_timestamp() if timestamp is None else timestamp
             self._mav.signing.sign_outgoing = True
 
     def encode(self, name: str, **fields: Any) -> bytes:
@@ -148,6 +155,29 @@ class Codec:
             raise ValueError(f"{name}: field out of range: {exc}") from None
         self._mav.seq = (self._mav.seq + 1) % 256
         return frame
+
+
+def with_fixed_crc(frame: bytes) -> bytes:
+    """A hand-modified frame with its CRC made valid again (tamper and fuzz cases reach past the CRC).
+
+    The signature, if any, is left as it was, so a tampered signed frame must fail the HMAC.
+    """
+    buf = bytearray(frame)
+    if len(buf) < 12 or buf[0] not in (0xFD, 0xFE):
+        return bytes(buf)
+    header = 10 if buf[0] == 0xFD else 6
+    signed = buf[0] == 0xFD and buf[2] & SIGNED_FLAG
+    end = header + buf[1]
+    if len(buf) < end + 2 + (13 if signed else 0):
+        return bytes(buf)
+    msgid = buf[7] | buf[8] << 8 | buf[9] << 16 if header == 10 else buf[5]
+    cls = _mav.mavlink_map.get(msgid)
+    if cls is None:
+        return bytes(buf)
+    crc = _mav.x25crc(bytes(buf[1:end]))
+    crc.accumulate(struct.pack("B", cls.crc_extra))
+    buf[end : end + 2] = struct.pack("<H", crc.crc)
+    return bytes(buf)
 
 
 class _VerifiedMAVLink(_mav.MAVLink):
