@@ -23,13 +23,15 @@ between simultaneous searcher and UFV positions at every sample; with `decision_
 the kinematic point rule at the decision instants, on the JSBSim positions.
 
 For callers that fly the aircraft in smaller pieces (MAVLink GUIDED mode, live display):
-  * `advance(seconds)` flies every running episode for whole samples; a decision step closes
+  * `advance(seconds)` flies every running episode for whole samples (1/detection_hz; raise
+    detection_hz for finer pieces, e.g. 4 Hz telemetry); a decision step closes
     (UFV move, detection, outcome) whenever 0.1 h of flight has accumulated. `step` = apply the
     actions, then `advance` to the end of the step.
   * `set_course(b, i, course_true_deg)` hands a true course to searcher i of episode b; it is
     turned into the plane heading at the aircraft's present position and held from then on.
   * `flight_state(b, i)` returns lat/lon/alt, TAS, ground speed, true track, roll/pitch/yaw,
     climb rate, plane x/y and heading.
+  * `on_sample`, if set, is called with the world after every sample (flight logs).
 While a step is open, `truth` shows the searchers where they are and the UFV at its last
 decision point (its next leg is known only when the step closes).
 """
@@ -37,6 +39,7 @@ decision point (its next leg is known only when the step closes).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -89,6 +92,7 @@ class JsbsimWorld:
         self.steer_every = max(1, round(STEER_S / self.sample_s))
         self.wind_ramp_s = WIND_RAMP_S if cfg.wind_speed_ms > 0.0 else 0.0
         self.truth: Truth | None = None
+        self.on_sample: Callable[[JsbsimWorld], None] | None = None  # called after every sample (logging)
 
     # -- World protocol ---------------------------------------------------------------------------
 
@@ -143,7 +147,11 @@ class JsbsimWorld:
 
     def advance(self, seconds: float) -> Truth:
         """Fly every running episode for `seconds` (whole samples), closing decision steps on the way."""
-        for _ in range(round(seconds / self.sample_s)):
+        samples = round(seconds / self.sample_s)
+        if abs(samples * self.sample_s - seconds) > 1e-9:
+            raise ValueError(f"advance({seconds:g} s): not a whole number of {self.sample_s:g} s samples "
+                             "(raise jsbsim.detection_hz for finer steps)")
+        for _ in range(samples):
             if not self.truth.running.any():
                 break
             self._fly_sample()
@@ -151,6 +159,8 @@ class JsbsimWorld:
             self.sample_k += 1
             self._sense(steer=self.sample_k % self.steer_every == 0 or self.sample_k == self.samples_per_step)
             self._record()
+            if self.on_sample is not None:
+                self.on_sample(self)
             if self.sample_k == self.samples_per_step:
                 self._close_step()
                 self._open_step()
