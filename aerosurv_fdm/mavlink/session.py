@@ -158,7 +158,7 @@ def fly(
         def act() -> np.ndarray:
             return np.asarray(policy.act(sentinel.observe(flight.truth), policy_rng))
 
-        outcomes, steps = [], []
+        outcomes, steps, final_xy = [], [], []
         start = time.perf_counter()
         for e in range(episodes):
             outcome, n_steps = fleet.fly_episode(
@@ -166,6 +166,7 @@ def fly(
             )
             outcomes.append(outcome)
             steps.append(n_steps)
+            final_xy.append(flight.truth.searcher_xy[0].round(6).tolist())
             if on_episode:
                 on_episode(e, outcome, n_steps)
         wall = time.perf_counter() - start
@@ -184,6 +185,7 @@ def fly(
         **{f"{o.name.lower()}_rate": float(counts[o]) for o in Outcome if o != Outcome.RUNNING},
         "outcomes": [Outcome(o).name for o in outcomes],
         "steps": steps,
+        "final_searcher_xy_km": final_xy,
         "wall_s": round(wall, 4),
         "sim_s": fleet.sim_s,
         "bytes_to_links": fleet.bytes_out,
