@@ -228,7 +228,7 @@ class Fleet:
                 heading = math.atan2(y1 - y0, x1 - x0)
                 self.flight.steer_course(i, float(frame.true_course_deg(heading, st.lat_deg, st.lon_deg)))
 
-    def _wait(self, seconds: float) -> None:
+    def idle(self, seconds: float) -> None:
         """Serve links, in-process peers and telemetry for up to `seconds` of wall time."""
         for peer in self.peers:
             peer()
@@ -247,7 +247,7 @@ class Fleet:
                 self.stats["missed_decisions"] += len(missing)
                 log.warning("fleet: no guidance for searchers %s at t=%.0f s", missing, self.sim_s)
                 return
-            self._wait(0.002)
+            self.idle(0.002)
 
     def _fly_leg(self, epoch_s: float) -> None:
         """Fly to the next decision point, paced by `speed` (None = as fast as possible)."""
@@ -263,7 +263,7 @@ class Fleet:
             self.sim_s = epoch_s + dt if closed else min(epoch_s + flown, epoch_s + dt - 0.002)
             if closed:
                 return
-            self._wait(0.0 if self.speed is None else min(0.02, dt / self.speed))
+            self.idle(0.0 if self.speed is None else min(0.02, dt / self.speed))
 
     def fly_episode(
         self, episode: Episodes, index: int, act: Callable[[], np.ndarray] | None, deltas_rad: np.ndarray
@@ -292,7 +292,7 @@ class Fleet:
         """Tell every client the run is over (three times: UDP may drop one)."""
         for _ in range(3):
             self.announce(RUN_COMPLETE)
-            self._wait(0.0)
+            self.idle(0.0)
 
     def counters(self) -> dict[str, int]:
         """Every error and event counter of the fleet, its links and its vehicles."""
