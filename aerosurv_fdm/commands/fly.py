@@ -22,6 +22,7 @@ from aerosurv_fdm.commands.common import (
     seed_of,
 )
 from aerosurv_fdm.evaluate import Trajectory, evaluate
+from aerosurv_fdm.mavlink import session as mavlink_session
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
@@ -40,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--out", default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)
+    mavlink_session.add_arguments(p)
     p.set_defaults(func=main)
 
 
@@ -128,6 +130,9 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarr
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
     seed = seed_of(args, mission)
+    if mavlink_session.wants_mavlink(args):
+        emit(args, *mavlink_session.run_command(args, mission, seed))
+        return 0
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
     out.mkdir(parents=True, exist_ok=True)
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
