@@ -36,6 +36,7 @@ log = logging.getLogger("aerosurv.mavlink")
 SENTINEL_ORBIT_KM = 5.0
 SENTINEL_SPEED_MS = 60.0
 RUN_COMPLETE = "aerosurv: run complete"
+BURST_REPEAT_S = 0.5
 
 
 @dataclass
@@ -238,12 +239,16 @@ class Fleet:
     # --- episodes -------------------------------------------------------------------------------
 
     def _await_decisions(self, before: list[int]) -> None:
-        deadline = time.monotonic() + self.cfg.lockstep_timeout_s
+        start = burst = time.monotonic()
         while True:
             missing = [i for i, v in enumerate(self.searchers) if v.decisions == before[i]]
             if not missing:
                 return
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if now - burst > BURST_REPEAT_S:  # a pilot that joined late or lost a datagram gets it again
+                burst = now
+                self.decision_burst()
+            if now - start > self.cfg.lockstep_timeout_s:
                 self.stats["missed_decisions"] += len(missing)
                 log.warning("fleet: no guidance for searchers %s at t=%.0f s", missing, self.sim_s)
                 return
