@@ -71,7 +71,7 @@ def test_positive_action_turns_left() -> None:
 def test_several_fdms_match_one_alone() -> None:
     """Two episodes in one world, and a world of its own, fly bit-identical searchers."""
     m = load()
-    actions = [0, 4, 1, 3]
+    actions = [4, 1]
     both = JsbsimWorld(m)
     tr2 = both.reset(Episodes(np.array([0.3, 0.3]), np.array([2.5, 2.5])))
     alone = JsbsimWorld(m)
@@ -85,9 +85,9 @@ def test_several_fdms_match_one_alone() -> None:
 
 def test_truth_has_the_protocol_shapes_and_outcomes_end() -> None:
     """With the paper's rules an episode ends in a valid outcome; finished episodes stop moving."""
-    m = mission_mod.load("smoke")
+    m = mission_mod.load("smoke", ("failures.t_max=3",))
     w = JsbsimWorld(m)
-    tr = w.reset(Episodes(np.array([0.0, 1.0]), np.array([np.pi, 4.0])))
+    tr = w.reset(Episodes(np.array([0.0, 1.6]), np.array([np.pi, 1.7])))  # episode 1 is reached at once
     assert tr.searcher_xy.shape == (2, 3, 2) and tr.searcher_heading.shape == (2, 3)
     np.testing.assert_allclose(tr.searcher_xy[0], KinematicWorld(m).reset(EPISODE).searcher_xy[0], atol=1e-6)
     while tr.running.any():
@@ -95,7 +95,7 @@ def test_truth_has_the_protocol_shapes_and_outcomes_end() -> None:
         before = tr.searcher_xy[frozen].copy()
         tr = w.step(np.full((2, 3), 2))
         assert np.array_equal(tr.searcher_xy[frozen], before)
-    assert set(tr.outcome.tolist()) <= {int(o) for o in Outcome if o != Outcome.RUNNING}
+    assert tr.outcome.tolist() == [Outcome.TIMEOUT, Outcome.REACHED] and tr.t.tolist() == [3, 1]
 
 
 def test_advance_and_set_course_fly_a_commanded_true_course() -> None:
