@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
 from aerosurv_fdm.learn.rbf import RbfGrid, neighbours
 
 
@@ -84,7 +85,10 @@ def expected(e_sum, e_cnt, cell) -> float:
 @nb.njit(cache=True)
 def apply_step(w, touched, idx, phi, start, count, action, step) -> None:
     """w_k^a += step * phi_k over one state's listed units (step = eta * delta)."""
-    for p in range(start, start + count):
+    end = start + count
+    for p in range(start, end):
+        if p + AHEAD < end:
+            prefetch_row(w, idx[p + AHEAD])
         k = idx[p]
         w[k, action] += step * phi[p]
         touched[k] = True

@@ -18,6 +18,7 @@ import numba as nb
 import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
 from aerosurv_fdm.mission import Mission
 
 ETA_SAMPLES = 4001  # uniform random states for the automatic learning rate (odd: a true median)
@@ -104,10 +105,36 @@ def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_
         d2_a, d2_b = d2_b, d2_a
         n = count
     inv = 1.0 / (sigma * sigma)
-    for p in range(n):
-        idx_out[at + p] = idx_a[p]
-        phi_out[at + p] = math.exp(-math.sqrt(d2_a[p]) * inv)
+    if r_cut * inv <= 16.0 * EXP_POLY_RANGE:
+        for p in range(n):
+            idx_out[at + p] = idx_a[p]
+            phi_out[at + p] = _exp_neg(math.sqrt(d2_a[p]) * inv)
+    else:
+        for p in range(n):
+            idx_out[at + p] = idx_a[p]
+            phi_out[at + p] = math.exp(-math.sqrt(d2_a[p]) * inv)
     return n
+
+
+EXP_POLY_RANGE = 0.75  # |x| / 16 up to which the polynomial below is exact to ~1e-14 relative
+_INV_FACT = tuple(1.0 / math.factorial(k) for k in range(15, -1, -1))
+
+
+@nb.njit(inline="always", fastmath={"contract"})
+def _exp_neg(x):
+    """exp(-x) for 0 <= x <= 12: exp(-x / 16) by a degree-15 Taylor polynomial, squared four times.
+
+    Why: only multiplies and adds, so the compiler vectorises the kernel loop; libm's exp does not
+    vectorise without SVML and was half of the per-state enumeration time.
+    """
+    z = -x * 0.0625
+    y = 0.0
+    for c in _INV_FACT:
+        y = y * z + c
+    y = y * y
+    y = y * y
+    y = y * y
+    return y * y
 
 
 @nb.njit(cache=True)
@@ -126,7 +153,10 @@ def action_weights(w, idx, phi, start, count, out) -> None:
     """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64."""
     out[:] = 0.0
     n_actions = w.shape[1]
-    for p in range(start, start + count):
+    end = start + count
+    for p in range(start, end):
+        if p + AHEAD < end:
+            prefetch_row(w, idx[p + AHEAD])
         k = idx[p]
         f = phi[p]
         for a in range(n_actions):
