@@ -164,15 +164,15 @@ class Fleet:
             self._send(frames)
 
     def decision_burst(self) -> None:
-        """Exact positions stamped with the decision time, then the UFV report, from every vehicle."""
+        """Exact positions at the decision time from every vehicle, then the sentinel's UFV report.
+
+        Only what a pilot needs; ATTITUDE, VFR_HUD and the other ADSB reports keep their wall-clock rates.
+        """
         time_ms = int(round(self.sim_s * 1000.0))
-        target = self._target()
-        reporters = self._reporters()
         frames = []
         for sysid, v in self.vehicles.items():
-            frames += v.position(self._state(sysid), time_ms)
-            if v in reporters:
-                frames.append(v.adsb(target))
+            frames.append(v.global_position(self._state(sysid), time_ms))
+        frames.append(self.sentinel.adsb(self._target()))
         self._send(frames)
 
     def announce(self, text: str) -> None:
@@ -207,7 +207,7 @@ class Fleet:
         if vehicle is None or not vehicle.for_me(msg):
             self.stats["not_for_me"] += 1
             return
-        reply = vehicle.handle(msg, self._state(vehicle.sysid))
+        reply = vehicle.handle(msg)
         self._send(reply.frames, [port])
         if reply.guidance_changed and vehicle is not self.sentinel:
             self._apply_guidance(self.searchers.index(vehicle))
@@ -284,7 +284,8 @@ class Fleet:
                 self._await_decisions(before)
             for i, v in enumerate(self.searchers):
                 if v.mode == MODE_GUIDED:
-                    self._apply_guidance(i)
+                    if v.guidance.point is not None or int(truth.t[0]) == 0:  # re-aim; or a held course
+                        self._apply_guidance(i)  # after a reset (the rest were applied when received)
                 elif actions is not None:
                     self.flight.steer_delta(i, float(deltas_rad[actions[0, i]]))
             self._fly_leg(self.sim_s)

@@ -90,8 +90,10 @@ class StepFlight:
         self._target[i] = wrap_pi(self.truth.searcher_heading[0, i] + delta_rad)
 
     def steer_course(self, i: int, course_deg: float) -> None:
-        st = self.searcher(i)
-        self._target[i] = self.frame.plane_heading(course_deg, st.lat_deg, st.lon_deg)
+        tr, f = self.truth, self._frac()
+        x, y = self._from_xy[i] + f * (tr.searcher_xy[0, i] - self._from_xy[i])
+        lat, lon = self.frame.to_geodetic(np.array(x), np.array(y))
+        self._target[i] = self.frame.plane_heading(course_deg, lat, lon)
 
     def _start_leg(self) -> None:
         tr = self.truth

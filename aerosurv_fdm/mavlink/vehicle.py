@@ -162,33 +162,35 @@ class VehicleEndpoint:
             satellites_visible=14,
         )
 
-    def position(self, st: AircraftState, time_ms: int) -> list[bytes]:
-        """GLOBAL_POSITION_INT, ATTITUDE and VFR_HUD (one 4 Hz group)."""
+    def global_position(self, st: AircraftState, time_ms: int) -> bytes:
+        """GLOBAL_POSITION_INT: what the pilot and a GCS map read (hdg = course over ground)."""
         self.boot_ms = time_ms
         course = math.radians(st.course_deg)
         vn, ve = st.groundspeed_ms * math.cos(course), st.groundspeed_ms * math.sin(course)
-        hdg_cdeg = int(round(st.course_deg * 100)) % 36000
-        rel_alt = st.alt_m - self.home.alt_m
-        yaw = math.atan2(math.sin(course), math.cos(course))
+        return self._frame(
+            "GLOBAL_POSITION_INT",
+            time_boot_ms=time_ms % 2**32,
+            lat=_deg_e7(st.lat_deg),
+            lon=_deg_e7(st.lon_deg),
+            alt=_clamp(st.alt_m * 1000, -(2**31), 2**31 - 1),
+            relative_alt=_clamp((st.alt_m - self.home.alt_m) * 1000, -(2**31), 2**31 - 1),
+            vx=_clamp(vn * 100, -32768, 32767),
+            vy=_clamp(ve * 100, -32768, 32767),
+            vz=_clamp(-st.climb_ms * 100, -32768, 32767),
+            hdg=int(round(st.course_deg * 100)) % 36000,
+        )
+
+    def position(self, st: AircraftState, time_ms: int) -> list[bytes]:
+        """GLOBAL_POSITION_INT, ATTITUDE and VFR_HUD (one 4 Hz group)."""
+        course = math.radians(st.course_deg)
         return [
-            self._frame(
-                "GLOBAL_POSITION_INT",
-                time_boot_ms=time_ms % 2**32,
-                lat=_deg_e7(st.lat_deg),
-                lon=_deg_e7(st.lon_deg),
-                alt=_clamp(st.alt_m * 1000, -(2**31), 2**31 - 1),
-                relative_alt=_clamp(rel_alt * 1000, -(2**31), 2**31 - 1),
-                vx=_clamp(vn * 100, -32768, 32767),
-                vy=_clamp(ve * 100, -32768, 32767),
-                vz=_clamp(-st.climb_ms * 100, -32768, 32767),
-                hdg=hdg_cdeg,
-            ),
+            self.global_position(st, time_ms),
             self._frame(
                 "ATTITUDE",
                 time_boot_ms=time_ms % 2**32,
                 roll=st.roll_rad,
                 pitch=st.pitch_rad,
-                yaw=yaw,
+                yaw=math.atan2(math.sin(course), math.cos(course)),
                 rollspeed=0.0,
                 pitchspeed=0.0,
                 yawspeed=0.0,
@@ -253,13 +255,13 @@ class VehicleEndpoint:
         component = getattr(msg, "target_component", 0)
         return system == self.sysid and component in (0, COMPID_AUTOPILOT)
 
-    def handle(self, msg: Message, state: AircraftState) -> Reply:
+    def handle(self, msg: Message) -> Reply:
         """Answer one message addressed to this vehicle; never raises on field values."""
         kind = msg.get_type()
         if kind == "COMMAND_LONG":
-            return self._command(msg, state, is_int=False)
+            return self._command(msg, is_int=False)
         if kind == "COMMAND_INT":
-            return self._command(msg, state, is_int=True)
+            return self._command(msg, is_int=True)
         if kind == "SET_MODE":
             result = (
                 self._set_mode(msg.custom_mode)
@@ -315,7 +317,7 @@ class VehicleEndpoint:
         self.mode = mode
         return link.RESULT_ACCEPTED
 
-    def _command(self, msg: Message, state: AircraftState, is_int: bool) -> Reply:
+    def _command(self, msg: Message, is_int: bool) -> Reply:
         cmd = msg.command
         p1, p2, p3 = msg.param1, msg.param2, msg.param3
         changed = False
