@@ -1,0 +1,75 @@
+"""End to end with signing: an unkeyed MAVProxy still sees the fleet but is not obeyed; a keyed one is."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from test_mavlink_e2e_mavproxy import MAVPROXY, Console, _free_udp_port, _stop
+
+from aerosurv_fdm.mavlink.signing import generate
+
+
+def _run(
+    tmp_path: Path, key: Path, passphrase: str | None
+) -> tuple[Console, subprocess.Popen, subprocess.Popen]:
+    port = _free_udp_port()
+    fly = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "aerosurv_fdm.cli",
+            "fly",
+            "quickstart",
+            "--policy",
+            "random",
+            "--backend",
+            "kinematic",
+            "--gcs",
+            f"udpout:127.0.0.1:{port}",
+            "--speed",
+            "60",
+            "--episodes",
+            "50",
+            "--quiet",
+            "--signing-key",
+            str(key),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    cmd = [sys.executable, MAVPROXY, f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"]
+    if passphrase:
+        cmd.append(f"--cmd=signing key {passphrase}")
+    mavproxy = subprocess.Popen(
+        cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path
+    )
+    return Console(mavproxy), mavproxy, fly
+
+
+@pytest.mark.skipif(not Path(MAVPROXY).exists(), reason="MAVProxy not installed (pip install .[test])")
+@pytest.mark.parametrize("keyed", [False, True])
+def test_only_a_keyed_mavproxy_is_obeyed(tmp_path, keyed):
+    key = tmp_path / "fleet.key"
+    passphrase = generate(key)
+    console, mavproxy, fly = _run(tmp_path, key, passphrase if keyed else None)
+    try:
+        console.expect(r"Detected vehicle 1:1 on link", timeout=30)
+        console.send("mode GUIDED")
+        if keyed:
+            console.expect(r"DO_SET_MODE: ACCEPTED", timeout=15)
+        else:
+            with pytest.raises(AssertionError):
+                console.expect(r"DO_SET_MODE", timeout=4)
+            console.send("status HEARTBEAT")
+            console.expect(r"custom_mode : 10\b", timeout=5)  # still AUTO
+    finally:
+        if mavproxy.stdin:
+            mavproxy.stdin.close()
+        try:
+            mavproxy.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            _stop(mavproxy)
+        _stop(fly)
