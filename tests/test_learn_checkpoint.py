@@ -100,3 +100,19 @@ def test_other_format_version_is_rejected(trained, tmp_path):
     np.savez(path, **arrays)
     with pytest.raises(CheckpointError, match="version 99"):
         checkpoint.load(path, trainer.grid, mission)
+
+
+@pytest.mark.parametrize("damage", ["delete", "corrupt"])
+def test_missing_or_corrupt_log_segment_is_rejected(trained, tmp_path, damage):
+    mission, run, trainer = trained
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    segment = sorted((copy / "checkpoint-log").glob("*.npz"))[-1]
+    if damage == "delete":
+        segment.unlink()
+    else:
+        data = bytearray(segment.read_bytes())
+        data[len(data) // 2] ^= 0xFF
+        segment.write_bytes(bytes(data))
+    with pytest.raises(CheckpointError, match="missing" if damage == "delete" else "segment|checksum|damaged"):
+        checkpoint.load(copy, trainer.grid, mission)

@@ -37,7 +37,7 @@ def child(mission_name: str, episodes: int, overrides: list[str]) -> dict:
         summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run()
         total = time.perf_counter() - start
         ckpt = Path(tmp) / "run" / checkpoint.FILENAME
-        summary.update(checkpoint_mb=round(ckpt.stat().st_size / 1e6, 2),
+        summary.update(checkpoint_mb=round(checkpoint.size(ckpt) / 1e6, 2),
                        checkpoint_form=checkpoint.read_meta(ckpt)["weights"], total_s=round(total, 3),
                        peak_rss_mb=round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1))
     return summary

@@ -2,9 +2,12 @@
 
 Why: the dense tables are 290 MB for K = 10^7, but W is known exactly from either the rows ever
 touched (with a bitmask) or the log of every update (replayed on load), whichever is smaller, and E
-only from the cells visited. One .npz (no pickles) holds those arrays and a JSON metadata record with a
-format version, the grid, a hash of the mission sections that define what was learnt and a SHA-256
-of every array, so a truncated, corrupt or foreign file raises CheckpointError, never garbage weights.
+only from the cells visited. The log is append-only, so it lives in segment files beside the
+checkpoint (`checkpoint-log/`), each written once: a block's checkpoint then writes only that block's
+updates instead of the whole history. Every file is an .npz (no pickles) written to a temporary name,
+fsynced and renamed; the checkpoint's JSON record holds a format version, the grid, a hash of the
+mission sections that define what was learnt and a SHA-256 of every array (its own and its segments'),
+so a truncated, corrupt, incomplete or foreign checkpoint raises CheckpointError, never garbage weights.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import zipfile
 from dataclasses import asdict
 from pathlib import Path
@@ -30,6 +34,7 @@ FILENAME = "checkpoint.npz"
 # sections that decide what a weight means; training (episodes, curriculum) and name/seed may differ
 LEARNT_SECTIONS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward",
                    "state", "learner")
+_READ_ERRORS = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, UnicodeDecodeError)
 
 
 class CheckpointError(AerosurvError):
@@ -47,46 +52,74 @@ def _digest(array: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(array).view(np.uint8)).hexdigest()
 
 
-def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int:
-    """Write the checkpoint atomically (temporary file, fsync, os.replace); return its size in bytes.
-
-    W is stored in the smaller of two exact forms: the update log (replayed on load) or the touched rows.
-    """
-    seen = tables.e_cnt > 0
-    arrays = {"e_mask": np.packbits(seen), "e_sum": tables.e_sum[seen], "e_cnt": tables.e_cnt[seen]}
-    if tables.log is not None and tables.log.nbytes < tables.rows_nbytes:
-        form = "log"
-        arrays["log_s"], arrays["log_a"], arrays["log_step"] = tables.log.arrays()
-    else:
-        form = "rows"
-        arrays["w_mask"], arrays["w_rows"] = np.packbits(tables.touched), tables.w[tables.touched]
-    record = {"format": FORMAT, "version": VERSION, "grid": asdict(grid), "weights": form,
-              "sha256": {k: _digest(v) for k, v in arrays.items()}, **meta}
-    arrays["meta"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
+def _file(path: Path) -> Path:
     path = Path(path)
+    return path / FILENAME if path.is_dir() else path
+
+
+def _log_dir(path: Path) -> Path:
+    return path.with_name(f"{path.stem}-log")
+
+
+def _write(path: Path, arrays: dict[str, np.ndarray]) -> None:
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as fh:
         np.savez(fh, **arrays)
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
-    return path.stat().st_size
 
 
-def read_meta(path: Path) -> dict[str, Any]:
-    """The metadata record alone (cheap), validated as far as it goes."""
-    return _open(Path(path))[1]
+def size(path: Path) -> int:
+    """Bytes of a checkpoint with its log segments."""
+    path = _file(path)
+    segments = _log_dir(path)
+    return path.stat().st_size + sum(f.stat().st_size for f in segments.glob("*.npz") if segments.is_dir())
+
+
+def _save_log(path: Path, tables: Tables) -> list[dict]:
+    """Write the log's parts not yet in this checkpoint's segments as one new segment; list them all."""
+    log = tables.log
+    done, entries = log.saved.get(str(path), (0, []))
+    if done < len(log.parts):
+        s, a, step = log.arrays(done)
+        folder = _log_dir(path)
+        folder.mkdir(exist_ok=True)
+        name = f"{len(entries):05d}.npz"
+        arrays = {"log_s": s, "log_a": a, "log_step": step}
+        _write(folder / name, arrays)
+        digests = {k: _digest(v) for k, v in arrays.items()}
+        entries = [*entries, {"file": name, "records": len(a), "sha256": digests}]
+        log.saved[str(path)] = (len(log.parts), entries)
+    return entries
+
+
+def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int:
+    """Write the checkpoint (and a new log segment) atomically; return the checkpoint's total bytes."""
+    path = Path(path)
+    seen = tables.e_cnt > 0
+    arrays = {"e_mask": np.packbits(seen), "e_sum": tables.e_sum[seen], "e_cnt": tables.e_cnt[seen]}
+    record: dict[str, Any] = {"format": FORMAT, "version": VERSION, "grid": asdict(grid)}
+    if tables.log is not None and tables.log.nbytes < tables.rows_nbytes:
+        record["weights"], record["log_segments"] = "log", _save_log(path, tables)
+    else:
+        record["weights"] = "rows"
+        arrays["w_mask"], arrays["w_rows"] = np.packbits(tables.touched), tables.w[tables.touched]
+    record["sha256"] = {k: _digest(v) for k, v in arrays.items()}
+    arrays["meta"] = np.frombuffer(json.dumps({**record, **meta}).encode(), np.uint8)
+    _write(path, arrays)
+    if record["weights"] == "rows" and _log_dir(path).is_dir():
+        shutil.rmtree(_log_dir(path))  # segments of an earlier log form, no longer referenced
+    return size(path)
 
 
 def _open(path: Path) -> tuple[Any, dict[str, Any]]:
-    if path.is_dir():
-        path = path / FILENAME
     if not path.is_file():
         raise CheckpointError(f"{path}: no checkpoint file")
     try:
         data = np.load(path, allow_pickle=False)
         record = json.loads(bytes(data["meta"]).decode())
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, UnicodeDecodeError) as exc:
+    except _READ_ERRORS as exc:
         raise CheckpointError(f"{path}: not a readable checkpoint ({exc})") from None
     if not isinstance(record, dict) or record.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not an {FORMAT} checkpoint")
@@ -95,44 +128,66 @@ def _open(path: Path) -> tuple[Any, dict[str, Any]]:
     return data, record
 
 
+def read_meta(path: Path) -> dict[str, Any]:
+    """The metadata record alone (cheap), validated as far as it goes."""
+    return _open(_file(path))[1]
+
+
+def _arrays(path: Path, data: Any, digests: dict[str, str]) -> dict[str, np.ndarray]:
+    """The listed arrays of an open .npz, each checked against its SHA-256."""
+    try:
+        arrays = {k: data[k] for k in digests}
+    except _READ_ERRORS as exc:
+        raise CheckpointError(f"{path}: damaged ({exc})") from None
+    for name, digest in digests.items():
+        if _digest(arrays[name]) != digest:
+            raise CheckpointError(f"{path}: array '{name}' fails its checksum (corrupt file)")
+    return arrays
+
+
+def _load_log(path: Path, grid: RbfGrid, tables: Tables, entries: list[dict]) -> None:
+    scratch = (*grid.scratch(), np.empty(grid.box, np.int64), np.empty(grid.box))
+    for entry in entries:
+        seg = _log_dir(path) / entry["file"]
+        if not seg.is_file():
+            raise CheckpointError(f"{seg}: log segment of {path.name} is missing (copy the whole run folder)")
+        try:
+            data = np.load(seg, allow_pickle=False)
+        except _READ_ERRORS as exc:
+            raise CheckpointError(f"{seg}: not a readable log segment ({exc})") from None
+        a = _arrays(seg, data, entry["sha256"])
+        s, act, step = a["log_s"], a["log_a"], a["log_step"]
+        if s.ndim != 2 or s.shape[1] != grid.inputs or not len(s) == len(act) == len(step) == entry[
+            "records"
+        ]:
+            raise CheckpointError(f"{seg}: update log arrays of inconsistent shapes")
+        if len(act) and (act.min() < 0 or act.max() >= grid.n_actions):
+            raise CheckpointError(f"{seg}: update log names an action the grid does not have")
+        replay(tables.w, tables.touched, s, act, step, grid.centres, grid.r_cut, grid.sigma, *scratch)
+        tables.log.append(s, act, step)
+    tables.log.saved[str(path)] = (len(tables.log.parts), list(entries))
+
+
 def load(path: Path, grid: RbfGrid, mission: Mission | None) -> tuple[Tables, dict[str, Any]]:
     """Tables and metadata of a checkpoint for `grid`; `mission` (if given) must be the one it learnt."""
-    path = Path(path)
+    path = _file(path)
     data, record = _open(path)
-    where = path / FILENAME if path.is_dir() else path
     if record.get("grid") != asdict(grid):
-        raise CheckpointError(
-            f"{where}: trained on grid {record.get('grid')}, the mission needs {asdict(grid)}"
-        )
+        raise CheckpointError(f"{path}: trained on grid {record.get('grid')}, mission needs {asdict(grid)}")
     if mission is not None and record.get("mission_hash") != mission_hash(mission):
-        raise CheckpointError(f"{where}: trained on another mission (physics, state or learner differ)")
-    try:
-        arrays = {k: data[k] for k in record["sha256"]}
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-        raise CheckpointError(f"{where}: damaged ({exc})") from None
-    for name, digest in record["sha256"].items():
-        if _digest(arrays[name]) != digest:
-            raise CheckpointError(f"{where}: array '{name}' fails its checksum (corrupt file)")
+        raise CheckpointError(f"{path}: trained on another mission (physics, state or learner differ)")
+    arrays = _arrays(path, data, record.get("sha256", {}))
     tables = Tables.zeros(grid)
     try:
         seen = np.unpackbits(arrays["e_mask"], count=grid.units).astype(bool)
         tables.e_sum[seen] = arrays["e_sum"]
         tables.e_cnt[seen] = arrays["e_cnt"]
         if record.get("weights") == "log":
-            log_s, log_a, log_step = arrays["log_s"], arrays["log_a"], arrays["log_step"]
-            if log_s.ndim != 2 or log_s.shape[1] != grid.inputs or not len(log_s) == len(log_a) == len(
-                log_step
-            ):
-                raise ValueError("update log arrays of inconsistent shapes")
-            if len(log_a) and (log_a.min() < 0 or log_a.max() >= grid.n_actions):
-                raise ValueError("update log names an action the grid does not have")
-            replay(tables.w, tables.touched, log_s, log_a, log_step, grid.centres, grid.r_cut, grid.sigma,
-                   *grid.scratch(), np.empty(grid.box, np.int64), np.empty(grid.box))
-            tables.log.append(log_s, log_a, log_step)
+            _load_log(path, grid, tables, record["log_segments"])
         else:
             tables.touched[:] = np.unpackbits(arrays["w_mask"], count=grid.units).astype(bool)
             tables.w[tables.touched] = arrays["w_rows"]
             tables.log = None
-    except (ValueError, IndexError, KeyError) as exc:
-        raise CheckpointError(f"{where}: arrays do not fit the grid ({exc})") from None
+    except (ValueError, IndexError, KeyError, TypeError) as exc:
+        raise CheckpointError(f"{path}: arrays do not fit the grid ({exc})") from None
     return tables, record

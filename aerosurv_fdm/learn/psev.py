@@ -29,15 +29,19 @@ class UpdateLog:
     inputs: int
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=list)
     nbytes: int = 0
+    # per checkpoint path: how many parts its segment files hold, and their entries (checkpoint.py)
+    saved: dict[str, tuple[int, list[dict]]] = field(default_factory=dict)
 
     def append(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
         self.parts.append((s.copy(), a.astype(np.int16), step.copy()))
         self.nbytes += s.nbytes + 2 * len(a) + step.nbytes
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if not self.parts:
+    def arrays(self, first: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Parts first.. concatenated: states (M, k), actions (M,), steps (M,)."""
+        parts = self.parts[first:]
+        if not parts:
             return np.empty((0, self.inputs)), np.empty(0, np.int16), np.empty(0)
-        return tuple(np.concatenate([p[j] for p in self.parts]) for j in range(3))
+        return tuple(np.concatenate([p[j] for p in parts]) for j in range(3))
 
 
 @dataclass
