@@ -15,7 +15,7 @@ from aerosurv_fdm.learn.policy import RbfPolicy, load_policy
 from aerosurv_fdm.learn.rbf import RbfGrid
 from aerosurv_fdm.learn.trainer import Trainer
 
-FINE = ("learner.centres_per_input=6",)  # 6^7 units: the update log is the smaller form of W
+FINE = ("learner.centres_per_input=6",)  # 6^7 units: the update log stays smaller than the table
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def test_round_trip_gives_identical_weights_and_actions(trained, tmp_path):
     tables, meta = checkpoint.load(run, trainer.grid, mission)
     assert meta["episodes_done"] == 300
     assert np.array_equal(tables.w, trainer.tables.w) and np.array_equal(tables.e_cnt, trainer.tables.e_cnt)
-    # the other form: touched rows
+    # the other form: non-zero rows
     tables.log = None
     checkpoint.save(tmp_path / "rows.npz", trainer.grid, tables, {"mission_hash": meta["mission_hash"]})
     assert checkpoint.read_meta(tmp_path / "rows.npz")["weights"] == "rows"
@@ -114,5 +114,6 @@ def test_missing_or_corrupt_log_segment_is_rejected(trained, tmp_path, damage):
         data = bytearray(segment.read_bytes())
         data[len(data) // 2] ^= 0xFF
         segment.write_bytes(bytes(data))
-    with pytest.raises(CheckpointError, match="missing" if damage == "delete" else "segment|checksum|damaged"):
+    expected = "missing" if damage == "delete" else "segment|checksum|damaged"
+    with pytest.raises(CheckpointError, match=expected):
         checkpoint.load(copy, trainer.grid, mission)

@@ -33,7 +33,7 @@ def _run(tables: Tables, states: np.ndarray, actions: np.ndarray, rewards: np.nd
             starts[t, i], cells[t, i] = used, cell_index(s, GRID.centres)
             used += counts[t, i]
     steps = np.empty((tau, n))
-    update_episode(tables.w, tables.touched, tables.e_sum, tables.e_cnt, tau, actions, cells, starts, counts,
+    update_episode(tables.w, tables.e_sum, tables.e_cnt, tau, actions, cells, starts, counts,
                    idx, phi, rewards, 0.9, 2.0, steps)
     return steps
 
@@ -43,7 +43,7 @@ def test_update_matches_hand_computed_golden_values():
     tables.e_sum[0], tables.e_cnt[0] = 0.6, 2
     steps = _run(tables, STATES, ACTIONS, REWARDS)
     np.testing.assert_allclose(tables.w, GOLDEN, atol=1e-6)
-    assert tables.w.dtype == np.float32 and tables.touched.all()
+    assert tables.w.dtype == np.float32
     np.testing.assert_allclose(steps, 2.0 * np.array([[0.9 * 0.7, 0.9 * -0.5], [1.0, -0.5]]))
     # E afterwards: each visited cell gains its searcher's reward once
     np.testing.assert_allclose(tables.e_sum, [1.6, 1.0, -0.5, -0.5])
@@ -66,6 +66,6 @@ def test_replaying_the_log_gives_the_same_float32_weights():
     log_a = np.array([ACTIONS[t, i] for t, i in order], np.int16)
     log_step = np.array([steps[t, i] for t, i in order])
     again = Tables.zeros(GRID)
-    replay(again.w, again.touched, log_s, log_a, log_step, GRID.centres, GRID.r_cut, GRID.sigma,
+    replay(again.w, log_s, log_a, log_step, GRID.centres, GRID.r_cut, GRID.sigma,
            *GRID.scratch(), np.empty(64, np.int64), np.empty(64))
     assert np.array_equal(again.w, tables.w)

@@ -1,8 +1,8 @@
 """Compact, validated, atomically written checkpoints of the learner.
 
-Why: the dense tables are 290 MB for K = 10^7, but W is known exactly from either the rows ever
-touched (with a bitmask) or the log of every update (replayed on load), whichever is smaller, and E
-only from the cells visited. The log is append-only, so it lives in segment files beside the
+Why: the dense tables are 280 MB for K = 10^7, but W is known exactly from the log of every update
+(replayed on load) while that is smaller than the table, and after that from its non-zero rows (with a
+bitmask); E only from the cells visited. The log is append-only, so it lives in segment files beside the
 checkpoint (`checkpoint-log/`), each written once: a block's checkpoint then writes only that block's
 updates instead of the whole history. Every file is an .npz (no pickles) written to a temporary name,
 fsynced and renamed; the checkpoint's JSON record holds a format version, the grid, a hash of the
@@ -100,11 +100,12 @@ def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int
     seen = tables.e_cnt > 0
     arrays = {"e_mask": np.packbits(seen), "e_sum": tables.e_sum[seen], "e_cnt": tables.e_cnt[seen]}
     record: dict[str, Any] = {"format": FORMAT, "version": VERSION, "grid": asdict(grid)}
-    if tables.log is not None and tables.log.nbytes < tables.rows_nbytes:
+    if tables.log is not None:
         record["weights"], record["log_segments"] = "log", _save_log(path, tables)
     else:
         record["weights"] = "rows"
-        arrays["w_mask"], arrays["w_rows"] = np.packbits(tables.touched), tables.w[tables.touched]
+        nonzero = tables.w.any(axis=1)  # a zero row is what loading leaves anyway: exact
+        arrays["w_mask"], arrays["w_rows"] = np.packbits(nonzero), tables.w[nonzero]
     record["sha256"] = {k: _digest(v) for k, v in arrays.items()}
     arrays["meta"] = np.frombuffer(json.dumps({**record, **meta}).encode(), np.uint8)
     _write(path, arrays)
@@ -163,7 +164,7 @@ def _load_log(path: Path, grid: RbfGrid, tables: Tables, entries: list[dict]) ->
             raise CheckpointError(f"{seg}: update log arrays of inconsistent shapes")
         if len(act) and (act.min() < 0 or act.max() >= grid.n_actions):
             raise CheckpointError(f"{seg}: update log names an action the grid does not have")
-        replay(tables.w, tables.touched, s, act, step, grid.centres, grid.r_cut, grid.sigma, *scratch)
+        replay(tables.w, s, act, step, grid.centres, grid.r_cut, grid.sigma, *scratch)
         tables.log.append(s, act, step)
     tables.log.saved[str(path)] = (len(tables.log.parts), list(entries))
 
@@ -185,8 +186,7 @@ def load(path: Path, grid: RbfGrid, mission: Mission | None) -> tuple[Tables, di
         if record.get("weights") == "log":
             _load_log(path, grid, tables, record["log_segments"])
         else:
-            tables.touched[:] = np.unpackbits(arrays["w_mask"], count=grid.units).astype(bool)
-            tables.w[tables.touched] = arrays["w_rows"]
+            tables.w[np.unpackbits(arrays["w_mask"], count=grid.units).astype(bool)] = arrays["w_rows"]
             tables.log = None
     except (ValueError, IndexError, KeyError, TypeError) as exc:
         raise CheckpointError(f"{path}: arrays do not fit the grid ({exc})") from None

@@ -26,7 +26,7 @@ def _grown(buf, need):
 
 
 @nb.njit(cache=True)
-def train_chunk(w, touched, e_sum, e_cnt,
+def train_chunk(w, e_sum, e_cnt,
                 sxy, sh, uxy, uh, dest, t, outcome,
                 deltas, params, scale, reward_r, diameter,
                 temps, uniforms, k_inputs, centres, r_cut, sigma, box, eta, gamma,
@@ -82,7 +82,7 @@ def train_chunk(w, touched, e_sum, e_cnt,
                          dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], params)
             tau += 1
         physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
-        update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
+        update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
                        gamma, eta, steps)
         if logged + tau * n > log_a.shape[0]:
             need = logged + tau * n

@@ -22,8 +22,8 @@ from aerosurv_fdm.learn.rbf import RbfGrid, neighbours
 class UpdateLog:
     """Every update since zero weights, as (state, action, eta * delta): a compact exact record of W.
 
-    Why: in 7 inputs an episode touches thousands of rows, so after 20 000 episodes most of the 10^7
-    rows are touched and storing them costs ~150 MB, while the updates that made them are ~27 MB.
+    Why: in 7 inputs an episode updates thousands of rows, so after 20 000 episodes most of the 10^7
+    rows are non-zero and storing them costs ~150 MB, while the updates that made them are ~30 MB.
     """
 
     inputs: int
@@ -46,10 +46,9 @@ class UpdateLog:
 
 @dataclass
 class Tables:
-    """The learner's mutable state: weights, which rows were ever updated, E as sum and count, the log."""
+    """The learner's mutable state: weights, E as sum and count, and the update log."""
 
     w: np.ndarray  # (K, N) float32 connection weights
-    touched: np.ndarray  # (K,) bool: row updated at least once
     e_sum: np.ndarray  # (K,) float32 sum of rewards per cell
     e_cnt: np.ndarray  # (K,) int32 searcher-episodes per cell
     log: UpdateLog | None  # None once it is no smaller than the dense rows (or unknown after a resume)
@@ -57,21 +56,16 @@ class Tables:
     @classmethod
     def zeros(cls, grid: RbfGrid) -> Tables:
         k = grid.units
-        return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.bool_),
-                   np.zeros(k, np.float32), np.zeros(k, np.int32), UpdateLog(grid.inputs))
-
-    @property
-    def rows_nbytes(self) -> int:
-        """Size of the touched rows plus their bitmask (the other checkpoint form)."""
-        return int(self.touched.sum()) * self.w.shape[1] * 4 + len(self.touched) // 8
+        return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.float32), np.zeros(k, np.int32),
+                   UpdateLog(grid.inputs))
 
     def record(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
-        """Keep a chunk's updates while the log is the smaller exact record of W."""
+        """Keep a chunk's updates while the log is smaller than the dense table."""
         if self.log is None:
             return
         self.log.append(s, a, step)
-        if self.log.nbytes > self.w.nbytes + len(self.touched) // 8:
-            self.log = None  # the log only grows; it can never again beat the rows
+        if self.log.nbytes > self.w.nbytes:
+            self.log = None  # the log only grows; the non-zero rows are now the smaller record
 
     def reset_expected(self) -> None:
         """Forget E (a transfer-learning stage keeps W only)."""
@@ -87,7 +81,7 @@ def expected(e_sum, e_cnt, cell) -> float:
 
 
 @nb.njit(cache=True)
-def apply_step(w, touched, idx, phi, start, count, action, step) -> None:
+def apply_step(w, idx, phi, start, count, action, step) -> None:
     """w_k^a += step * phi_k over one state's listed units (step = eta * delta)."""
     end = start + count
     for p in range(start, end):
@@ -95,11 +89,10 @@ def apply_step(w, touched, idx, phi, start, count, action, step) -> None:
             prefetch_row(w, idx[p + AHEAD])
         k = idx[p]
         w[k, action] += step * phi[p]
-        touched[k] = True
 
 
 @nb.njit(cache=True)
-def update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rewards,
+def update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rewards,
                    gamma, eta, steps) -> None:
     """Apply Eq. 2 for decisions t = 1..tau of every searcher (arrays (t, i), 0-based t), then E.
 
@@ -113,7 +106,7 @@ def update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts
         for i in range(n):
             step = eta * g * (rewards[i] - expected(e_sum, e_cnt, cells[t, i]))
             steps[t, i] = step
-            apply_step(w, touched, idx, phi, starts[t, i], counts[t, i], actions[t, i], step)
+            apply_step(w, idx, phi, starts[t, i], counts[t, i], actions[t, i], step)
         g *= gamma
     for i in range(n):
         for t in range(tau):
@@ -129,8 +122,8 @@ def update_episode(w, touched, e_sum, e_cnt, tau, actions, cells, starts, counts
 
 
 @nb.njit(cache=True)
-def replay(w, touched, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi):
+def replay(w, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi):
     """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit."""
     for m in range(log_s.shape[0]):
         cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, 0)
-        apply_step(w, touched, idx, phi, 0, cnt, log_a[m], log_step[m])
+        apply_step(w, idx, phi, 0, cnt, log_a[m], log_step[m])

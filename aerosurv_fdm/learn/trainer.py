@@ -139,7 +139,7 @@ class Trainer:
             if chunk.new_stage:
                 tables.reset_expected()
             t0 = time.perf_counter()
-            log_s, log_a, log_step, logged = train_chunk(tables.w, tables.touched, tables.e_sum, tables.e_cnt,
+            log_s, log_a, log_step, logged = train_chunk(tables.w, tables.e_sum, tables.e_cnt,
                         truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
                         truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
                         self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
