@@ -97,3 +97,41 @@ def test_writer_reader_round_trip(tmp_path):
     back = list(tlog.read(tmp_path / "x.tlog"))
     assert [t for t, _ in back] == [1000.0 + i for i in range(5)]
     assert [m.custom_mode for _, m in back] == list(range(5))
+
+
+def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
+    from test_mavlink_e2e_mavproxy import MAVPROXY, Console, _free_udp_port, _stop
+
+    path, _ = flown
+    port = _free_udp_port()
+    mavproxy = subprocess.Popen(
+        [sys.executable, MAVPROXY, f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        console = Console(mavproxy)
+        console.expect(r"Waiting for heartbeat", timeout=30)
+        replay = [
+            sys.executable,
+            "-m",
+            "aerosurv_fdm.cli",
+            "replay",
+            str(path),
+            "--to",
+            f"udpout:127.0.0.1:{port}",
+            "--speed",
+            "1",
+        ]
+        assert "sent" in subprocess.run(replay, capture_output=True, text=True, timeout=60, check=True).stdout
+        for sysid in (1, 2, 3, 10):
+            console.expect(rf"Detected vehicle {sysid}:1", timeout=15)
+    finally:
+        mavproxy.stdin.close()
+        try:
+            mavproxy.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            _stop(mavproxy)

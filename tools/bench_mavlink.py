@@ -1,11 +1,12 @@
 """Benchmark of the MAVLink path: overhead against direct guidance at --speed max, and GCS-link bytes/s.
 
-    python tools/bench_mavlink.py [--episodes 200] [--jsbsim-episodes 3] [--window 20]
+    python tools/bench_mavlink.py [--episodes 200] [--jsbsim-episodes 3] [--equivalence 1000] [--window 20]
 
 Overhead: the same seeded episodes flown with direct guidance and with the in-process pilot over
 MAVLink (lock-stepped, unpaced), after one warm-up episode each (compiled kernels, JSBSim load);
 the ratio is mavlink wall time / direct wall time in this one run. Bytes: a real UDP ground-station
 link at --speed 120 for `--window` seconds of wall time, counted at the receiving socket.
+Equivalence: per baseline, seeded episodes whose outcome or length differ between the two modes.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ import argparse
 import json
 import threading
 import time
+
+import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mavlink import link
@@ -44,6 +47,33 @@ def overhead(mission, backend: str, episodes: int) -> dict:
         "ratio": round(walls["mavlink"] / walls["direct"], 3),
         "same_outcomes": outcomes["direct"] == outcomes["mavlink"],
     }
+
+
+def equivalence(mission, episodes: int) -> dict:
+    """Per baseline: episodes whose outcome or length differ between guidance modes; end-position spread."""
+    out = {}
+    for policy in ("intercept", "pursuit", "random"):
+        runs = {
+            g: fly(mission, make_policy(policy, mission), FlyOptions(guidance=g), episodes, seed=1)
+            for g in ("direct", "mavlink")
+        }
+        d, m = runs["direct"], runs["mavlink"]
+        differ = sum(
+            a != b or c != e for a, b, c, e in zip(d["outcomes"], m["outcomes"], d["steps"], m["steps"])
+        )
+        dev = [
+            float(np.abs(np.subtract(a, b)).max()) * 1000.0
+            for a, b in zip(d["final_searcher_xy_km"], m["final_searcher_xy_km"])
+        ]
+        out[policy] = {
+            "episodes": episodes,
+            "differ": differ,
+            "success_direct": d["success_rate"],
+            "success_mavlink": m["success_rate"],
+            "end_dev_median_m": round(float(np.median(dev)), 1),
+            "missed_decisions": m["counters"].get("missed_decisions", 0),
+        }
+    return out
 
 
 def gcs_bytes(mission, window_s: float) -> dict:
@@ -84,11 +114,16 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--jsbsim-episodes", type=int, default=3)
     ap.add_argument("--window", type=float, default=20.0)
+    ap.add_argument(
+        "--equivalence", type=int, default=1000, metavar="N", help="episodes per baseline (0 = skip)"
+    )
     args = ap.parse_args()
     mission = mission_mod.load("quickstart")
     out = {"kinematic": overhead(mission, "kinematic", args.episodes)}
     if args.jsbsim_episodes:
         out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes)
+    if args.equivalence:
+        out["equivalence"] = equivalence(mission, args.equivalence)
     if args.window:
         out["gcs_link"] = gcs_bytes(mission, args.window)
     print(json.dumps(out, indent=1))

@@ -1,8 +1,13 @@
-"""`aerosurv replay TLOG`: draw the flight recorded in a .tlog (searchers, sentinel, UFV) from the log."""
+"""`aerosurv replay TLOG`: draw the flight recorded in a .tlog, or stream it again to a ground station.
+
+With `--to URL` the vehicles' frames are sent again with their recorded timing (scaled by --speed),
+so MAVProxy or QGroundControl can watch a recorded flight headless (mavplayback.py needs a display).
+"""
 
 from __future__ import annotations
 
 import argparse
+import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
@@ -14,7 +19,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="plot the flight recorded in a .tlog")
     p.add_argument("tlog", type=Path, help="a .tlog written by `aerosurv fly --tlog` (or MAVProxy)")
     p.add_argument("--out", type=Path, default=None, help="PNG to write (default: TLOG with .png)")
+    p.add_argument("--to", default=None, metavar="URL", help="stream the vehicles' frames to a GCS instead")
+    p.add_argument("--speed", type=float, default=1.0, help="with --to: playback speed factor (default 1)")
     p.set_defaults(func=main)
+
+
+def stream(path: Path, url: str, speed: float) -> int:
+    """Send every vehicle frame (component 1) of the tlog to `url`, paced by its timestamps."""
+    from aerosurv_fdm.mavlink import link
+
+    out = link.open_link(url)
+    sent, first, start = 0, None, time.monotonic()
+    try:
+        for t, msg in tlog.read(path):
+            if msg.get_srcComponent() != 1:
+                continue
+            first = t if first is None else first
+            delay = (t - first) / speed - (time.monotonic() - start)
+            if delay > 0:
+                time.sleep(delay)
+            out.send(link.frame_bytes(msg))
+            sent += 1
+    finally:
+        out.close()
+    return sent
 
 
 def main(args: argparse.Namespace) -> int:
@@ -25,6 +53,11 @@ def main(args: argparse.Namespace) -> int:
 
     if not args.tlog.is_file():
         raise AerosurvError(f"{args.tlog}: no such tlog")
+    if args.to:
+        if not args.speed > 0:
+            raise AerosurvError("--speed must be > 0")
+        print(f"{args.tlog}: sent {stream(args.tlog, args.to, args.speed)} frames to {args.to}")
+        return 0
     tracks: dict[int, list[tuple[float, float]]] = defaultdict(list)
     traffic: dict[int, list[tuple[float, float]]] = defaultdict(list)
     kinds: Counter[str] = Counter()
