@@ -30,7 +30,7 @@ def train_chunk(w, e_sum, e_cnt,
                 sxy, sh, uxy, uh, dest, t, outcome,
                 deltas, params, scale, reward_r, diameter,
                 temps, uniforms, k_inputs, centres, r_cut, sigma, box, eta, gamma,
-                idx_a, d2_a, idx_b, d2_b, log_s, log_a, log_step):
+                idx_a, d2_a, idx_b, d2_b, diffs, log_s, log_a, log_step):
     """Run, and learn from, every episode of a chunk; world arrays (B, ...) advance in place.
 
     Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
@@ -69,7 +69,7 @@ def train_chunk(w, e_sum, e_cnt,
                     phi = _grown(phi, used + box)
                 s = obs[0, i]
                 states[tau, i] = s
-                cnt = neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, used)
+                cnt = neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, used)
                 action_weights(w, idx, phi, used, cnt, wv)
                 a = select(wv, temps[e], uniforms[e, tau, i], pbuf)
                 act[0, i] = a

@@ -18,11 +18,12 @@ from aerosurv_fdm.mission import Mission
 
 
 @nb.njit(cache=True)
-def _act(w, states, uniforms, temperature, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, out):
+def _act(w, states, uniforms, temperature, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi,
+         out) -> None:
     wv = np.empty(w.shape[1])
     pbuf = np.empty(w.shape[1])
     for m in range(states.shape[0]):
-        cnt = neighbours(states[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, 0)
+        cnt = neighbours(states[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
         action_weights(w, idx, phi, 0, cnt, wv)
         out[m] = select(wv, temperature, uniforms[m], pbuf)
 

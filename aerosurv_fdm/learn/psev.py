@@ -122,8 +122,8 @@ def update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, ph
 
 
 @nb.njit(cache=True)
-def replay(w, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi):
+def replay(w, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi):
     """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit."""
     for m in range(log_s.shape[0]):
-        cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx, phi, 0)
+        cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
         apply_step(w, idx, phi, 0, cnt, log_a[m], log_step[m])

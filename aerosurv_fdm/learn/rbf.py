@@ -61,30 +61,46 @@ class RbfGrid:
         per_input = min(self.centres, int(math.floor(2.0 * self.r_cut * self.centres)) + 1)
         return min(per_input**self.inputs, self.units)
 
-    def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Ping-pong buffers (index, squared distance) for `neighbours`."""
+    def scratch(self) -> tuple[np.ndarray, ...]:
+        """Work buffers of `neighbours`: two (index, squared distance) pairs and one input's offsets."""
         if self.box > 50_000_000:
             raise GridError(
                 f"{self.box:.3g} candidate centres per state (r_cut {self.r_cut:.3f} with {self.centres} "
                 f"centres per input over {self.inputs} inputs); raise learner.eps or lower learner.sigma"
             )
         n = self.box
-        return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n)
+        return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres)
+
+
+@nb.njit(inline="always")
+def _expand(src_i, src_d, n, dst_i, dst_d, diffs, m, lo, centres, r2) -> int:
+    """One input of the breadth-first walk: every kept prefix times the m candidate centres, compacted."""
+    count = 0
+    for p in range(n):
+        base = src_i[p] * centres + lo
+        dp = src_d[p]
+        for j in range(m):
+            v = dp + diffs[j]
+            dst_i[count] = base + j
+            dst_d[count] = v
+            count += v <= r2
+    return count
 
 
 @nb.njit(cache=True)
-def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out, at) -> int:
+def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, at) -> int:
     """Write the units with ||s - mu_k|| <= r_cut (index, phi) into idx_out/phi_out from `at`; return count.
 
-    Exact: the squared distance only grows input by input, so pruning a prefix loses nothing.
+    Exact: the squared distance only grows input by input, so pruning a prefix loses nothing. The
+    (a, b) buffers alternate as source and destination; `diffs` holds one input's squared offsets.
     """
     r2 = r_cut * r_cut
     lo_off = r_cut * centres + 0.5
     n = 1
     idx_a[0] = 0
     d2_a[0] = 0.0
-    diffs = np.empty(centres)
-    for dim in range(s.shape[0]):
+    d = s.shape[0]
+    for dim in range(d):
         x = s[dim]
         lo = max(0, int(math.ceil(x * centres - lo_off)))
         hi = min(centres - 1, int(math.floor(x * centres + lo_off - 1.0)))
@@ -92,27 +108,20 @@ def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_
         for j in range(m):
             diff = x - (lo + j + 0.5) / centres
             diffs[j] = diff * diff
-        count = 0
-        for p in range(n):
-            base = idx_a[p] * centres + lo
-            dp = d2_a[p]
-            for j in range(m):
-                v = dp + diffs[j]
-                idx_b[count] = base + j
-                d2_b[count] = v
-                count += v <= r2
-        idx_a, idx_b = idx_b, idx_a
-        d2_a, d2_b = d2_b, d2_a
-        n = count
+        if dim % 2 == 0:
+            n = _expand(idx_a, d2_a, n, idx_b, d2_b, diffs, m, lo, centres, r2)
+        else:
+            n = _expand(idx_b, d2_b, n, idx_a, d2_a, diffs, m, lo, centres, r2)
+    src_i, src_d = (idx_b, d2_b) if d % 2 == 1 else (idx_a, d2_a)
     inv = 1.0 / (sigma * sigma)
     if r_cut * inv <= 16.0 * EXP_POLY_RANGE:
         for p in range(n):
-            idx_out[at + p] = idx_a[p]
-            phi_out[at + p] = _exp_neg(math.sqrt(d2_a[p]) * inv)
+            idx_out[at + p] = src_i[p]
+            phi_out[at + p] = _exp_neg(math.sqrt(src_d[p]) * inv)
     else:
         for p in range(n):
-            idx_out[at + p] = idx_a[p]
-            phi_out[at + p] = math.exp(-math.sqrt(d2_a[p]) * inv)
+            idx_out[at + p] = src_i[p]
+            phi_out[at + p] = math.exp(-math.sqrt(src_d[p]) * inv)
     return n
 
 
@@ -164,10 +173,10 @@ def action_weights(w, idx, phi, start, count, out) -> None:
 
 
 @nb.njit(cache=True)
-def _median_phi2(states, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out) -> float:
+def _median_phi2(states, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out) -> float:
     sums = np.empty(states.shape[0])
     for i in range(states.shape[0]):
-        n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, idx_out, phi_out, 0)
+        n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, 0)
         acc = 0.0
         for p in range(n):
             acc += phi_out[p] * phi_out[p]
