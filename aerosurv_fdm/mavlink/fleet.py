@@ -182,9 +182,13 @@ class Fleet:
 
     def service(self, timeout: float = 0.0) -> None:
         """Receive and answer everything waiting on every link (waiting at most `timeout` s)."""
-        fds = [p.transport for p in self.ports if isinstance(p.transport, link.UdpLink)]
-        if timeout > 0 and fds and len(fds) == len(self.ports):
-            select.select(fds, [], [], timeout)
+        waiting = any(isinstance(p.transport, link.MemoryLink) and p.transport.waiting() for p in self.ports)
+        if timeout > 0 and not waiting:
+            fds = [p.transport for p in self.ports if isinstance(p.transport, link.UdpLink)]
+            if fds:
+                select.select(fds, [], [], timeout)
+            else:
+                time.sleep(timeout)
         for port in self.ports:
             for datagram in port.transport.recv(0.0):
                 for msg in port.parser.feed(datagram):
@@ -233,7 +237,7 @@ class Fleet:
         """Serve links, in-process peers and telemetry for up to `seconds` of wall time."""
         for peer in self.peers:
             peer()
-        self.service(seconds if not self.peers else 0.0)
+        self.service(seconds)
         self.telemetry(time.monotonic())
 
     # --- episodes -------------------------------------------------------------------------------

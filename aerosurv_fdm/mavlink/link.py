@@ -392,6 +392,9 @@ class MemoryLink:
         self._outbox.append(data)
         self.bytes_sent += len(data)
 
+    def waiting(self) -> bool:
+        return bool(self._inbox)
+
     def recv(self, timeout: float = 0.0) -> list[bytes]:
         out = list(self._inbox)
         self._inbox.clear()
