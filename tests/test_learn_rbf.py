@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aerosurv_fdm.learn.rbf import RbfGrid, action_weights, auto_eta, cell_index, dense_phi, neighbours
+from aerosurv_fdm.learn.rbf import (
+    GridError,
+    RbfGrid,
+    action_weights,
+    auto_eta,
+    cell_index,
+    dense_phi,
+    neighbours,
+)
 
 
 def _sparse(grid: RbfGrid, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -50,3 +58,10 @@ def test_box_bounds_the_candidates_and_eta_is_positive():
     eta = auto_eta(small)
     assert 1.0 < eta < 1e4
     assert auto_eta(small) == eta  # depends on the grid only
+
+
+def test_a_grid_too_large_for_memory_is_refused_with_a_fix():
+    grid = RbfGrid(9, 10, 0.142, 1e-5, 5)  # condition 2 with 4 searchers: 10^9 units, 28 GB
+    with pytest.raises(GridError, match="centres_per_input"):
+        grid.require_memory()
+    RbfGrid(9, 6, 0.142, 1e-5, 5).require_memory()  # 6^9 = 1.0e7 units fits

@@ -55,6 +55,7 @@ class Tables:
 
     @classmethod
     def zeros(cls, grid: RbfGrid) -> Tables:
+        grid.require_memory()
         k = grid.units
         return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.float32), np.zeros(k, np.int32),
                    UpdateLog(grid.inputs))

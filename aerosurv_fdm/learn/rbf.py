@@ -61,6 +61,22 @@ class RbfGrid:
         per_input = min(self.centres, int(math.floor(2.0 * self.r_cut * self.centres)) + 1)
         return min(per_input**self.inputs, self.units)
 
+    @property
+    def table_bytes(self) -> int:
+        """Dense learner tables: float32 weights (K x N) plus the float32 sum and int32 count of E."""
+        return self.units * (4 * self.n_actions + 8)
+
+    def require_memory(self) -> None:
+        """Refuse a grid whose tables exceed half the available memory (written rows become resident)."""
+        budget = _available_bytes() // 2
+        if self.table_bytes > budget:
+            raise GridError(
+                f"{self.inputs} inputs x {self.centres} centres give {self.units:.3g} RBF units, "
+                f"{self.table_bytes / 1e9:.1f} GB of tables (limit {budget / 1e9:.1f} GB, half the available "
+                f"memory); lower learner.centres_per_input (e.g. {_fitting_centres(self, budget)}) or use "
+                f"state.condition 1"
+            )
+
     def scratch(self) -> tuple[np.ndarray, ...]:
         """Work buffers of `neighbours`: two (index, squared distance) pairs and one input's offsets."""
         if self.box > 50_000_000:
@@ -70,6 +86,24 @@ class RbfGrid:
             )
         n = self.box
         return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres)
+
+
+def _available_bytes() -> int:
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 8 * 2**30
+
+
+def _fitting_centres(grid: RbfGrid, budget: int) -> int:
+    c = grid.centres
+    while c > 1 and c**grid.inputs * (4 * grid.n_actions + 8) > budget:
+        c -= 1
+    return c
 
 
 @nb.njit(inline="always")

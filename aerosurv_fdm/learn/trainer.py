@@ -82,6 +82,7 @@ class Trainer:
         self.episodes = episodes
         self.progress = progress
         self.grid = RbfGrid.from_mission(mission)
+        self.grid.require_memory()
         self.eta = learning_rate(mission, self.grid)
 
     def run(self, resume: bool = False) -> dict[str, Any]:
