@@ -65,3 +65,8 @@ def test_a_grid_too_large_for_memory_is_refused_with_a_fix():
     with pytest.raises(GridError, match="centres_per_input"):
         grid.require_memory()
     RbfGrid(9, 6, 0.142, 1e-5, 5).require_memory()  # 6^9 = 1.0e7 units fits
+
+
+def test_a_grid_too_coarse_for_the_kernel_is_refused():
+    with pytest.raises(GridError, match="no unit within"):
+        auto_eta(RbfGrid(11, 4, 0.142, 1e-5, 5))

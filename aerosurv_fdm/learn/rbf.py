@@ -222,7 +222,14 @@ def auto_eta(grid: RbfGrid) -> float:
     """eta = 1 / median over uniform random states of sum_k phi_k(s)^2 (one update moves W by ~delta)."""
     states = np.random.default_rng(ETA_SEED).random((ETA_SAMPLES, grid.inputs))
     idx_out, phi_out = np.empty(grid.box, np.int64), np.empty(grid.box)
-    return 1.0 / _median_phi2(states, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx_out, phi_out)
+    median = _median_phi2(states, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx_out, phi_out)
+    if median <= 0.0:
+        raise GridError(
+            f"with {grid.centres} centres per input over {grid.inputs} inputs most states have no unit "
+            f"within r_cut = {grid.r_cut:.3f} (sigma {grid.sigma}, eps {grid.eps}): they could never learn; "
+            f"raise learner.centres_per_input or learner.sigma, or lower learner.eps"
+        )
+    return 1.0 / median
 
 
 def learning_rate(mission: Mission, grid: RbfGrid) -> float:
