@@ -123,8 +123,13 @@ def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path):
             console.expect(rf"Detected vehicle {sysid}:1 on link", timeout=30)
         console.send("vehicle 2")
         console.expect(r"Set vehicle 2")
-        console.send("adsb status")
-        console.expect(r"total threat count: 1")
+        for _ in range(10):  # ADSB_VEHICLE comes at 1 Hz: the selected vehicle may not have reported yet
+            console.send("adsb status")
+            if console.expect(r"total threat count: (\d+)").group(1) == "1":
+                break
+            time.sleep(1.0)
+        else:
+            raise AssertionError("MAVProxy never counted the UFV as ADS-B traffic")
         console.send("mode GUIDED")
         console.expect(r"DO_SET_MODE: ACCEPTED")
         console.send(f"command_int GLOBAL GUIDED_CHANGE_HEADING 0 0 0 {HEADING:.0f} 5.66 0 0 0 0")
