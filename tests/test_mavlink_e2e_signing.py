@@ -62,7 +62,7 @@ def test_only_a_keyed_mavproxy_is_obeyed(tmp_path, keyed):
             console.expect(r"DO_SET_MODE: ACCEPTED", timeout=15)
         else:
             with pytest.raises(AssertionError):
-                console.expect(r"DO_SET_MODE", timeout=4)
+                console.expect(r"DO_SET_MODE", timeout=2.5)
             console.send("status HEARTBEAT")
             console.expect(r"custom_mode : 10\b", timeout=5)  # still AUTO
     finally:

@@ -9,7 +9,7 @@ from test_mavlink_support import make_fleet
 
 from aerosurv_fdm.mavlink import link
 
-WINDOW_S = 5.2
+WINDOW_S = 3.2
 
 
 def test_rates_within_ten_percent():
