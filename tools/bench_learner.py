@@ -58,23 +58,25 @@ def measure(mission_name: str, episodes: int, overrides: list[str]) -> dict:
         return {"mission": mission_name, "overrides": overrides, "error": err.strip().splitlines()[-1:]}
     result = json.loads(out.strip().splitlines()[-1])
     return {"mission": mission_name, "overrides": overrides, "episodes": result["episodes"],
-            "wall_s": result["wall_s"], "episodes_per_s": result["episodes_per_s"],
+            "wall_s": result["wall_s"], "cpu_s": result["cpu_s"], "episodes_per_s": result["episodes_per_s"],
             "peak_rss_mb": result["peak_rss_mb"], "checkpoint_mb": result["checkpoint_mb"],
             "checkpoint_form": result["checkpoint_form"], "final_success_rate": result["final_success_rate"],
             "eta": result["eta"]}
 
 
 def truncation(run_dir: Path, states: int) -> list[dict]:
-    """|W_truncated - W_dense| on the full grid for a few states, with the run's trained weights."""
+    """|W_truncated - W_dense| and the change of the Boltzmann probabilities, on the full grid, for a few
+    random states, with the run's trained weights."""
     from aerosurv_fdm import mission as mission_mod
     from aerosurv_fdm.learn import checkpoint
-    from aerosurv_fdm.learn.policy import RbfPolicy
+    from aerosurv_fdm.learn.policy import RbfPolicy, final_temperature
     from aerosurv_fdm.learn.rbf import RbfGrid, dense_phi
 
     mission = mission_mod.load(run_dir / "mission.yaml")
     grid = RbfGrid.from_mission(mission)
     tables, _ = checkpoint.load(run_dir, grid, mission)
     policy = RbfPolicy(grid, tables.w, 0.0)
+    temp = final_temperature(mission)
     rows = []
     probe = np.random.default_rng(11).random((states, grid.inputs))
     for s in probe:
@@ -84,8 +86,14 @@ def truncation(run_dir: Path, states: int) -> list[dict]:
         rows.append({"state": [round(float(x), 3) for x in s], "kept_units": int((phi >= grid.eps).sum()),
                      "dropped_phi_sum": float(phi[phi < grid.eps].sum()),
                      "max_abs_err": float(np.abs(sparse - dense).max()),
-                     "max_abs_W": float(np.abs(dense).max())})
+                     "max_abs_W": float(np.abs(dense).max()),
+                     "max_abs_dp": float(np.abs(_boltzmann(sparse, temp) - _boltzmann(dense, temp)).max())})
     return rows
+
+
+def _boltzmann(w: np.ndarray, temperature: float) -> np.ndarray:
+    e = np.exp((w - w.max()) / temperature)
+    return e / e.sum()
 
 
 def main() -> None:

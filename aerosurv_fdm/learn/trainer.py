@@ -111,14 +111,15 @@ class Trainer:
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "mission.yaml").write_text(mission_io.dumps(self.mission), encoding="utf-8")
         self.tables = tables
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         trained = self._train(tables, plan, done, total, rows, gen_ep, gen_pol, ckpt)
-        wall = time.perf_counter() - started
+        wall, cpu = time.perf_counter() - started, time.process_time() - cpu
         write_metrics(self.run_dir / "metrics.csv", rows)
         plot_curve(self.run_dir / "learning_curve.png", rows, self.mission.name)
         return {"episodes": total, "trained_now": trained, "blocks": [r["success_rate"] for r in rows],
                 "final_success_rate": rows[-1]["success_rate"] if rows else None,
-                "wall_s": round(wall, 3), "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
+                "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+                "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
                 "eta": self.eta, "run_dir": str(self.run_dir)}
 
     def _train(self, tables: Tables, plan: tuple, done: int, total: int, rows: list[dict[str, Any]],
