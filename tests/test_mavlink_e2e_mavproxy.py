@@ -75,7 +75,8 @@ def _stop(proc: subprocess.Popen) -> None:
 
 
 @pytest.mark.skipif(not Path(MAVPROXY).exists(), reason="MAVProxy not installed (pip install .[test])")
-def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path):
+@pytest.mark.parametrize("backend", ["kinematic", pytest.param("jsbsim", marks=pytest.mark.slow)])
+def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
     gcs_port, out_port = _free_udp_port(), _free_udp_port()
     observer = link.open_link(f"udpin:127.0.0.1:{out_port}")
     fly = subprocess.Popen(
@@ -88,7 +89,7 @@ def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path):
             "--policy",
             "random",
             "--backend",
-            "kinematic",
+            backend,
             "--gcs",
             f"udpout:127.0.0.1:{gcs_port}",
             "--speed",

@@ -31,3 +31,16 @@ def test_mavlink_mode_equals_direct_mode(policy):
     )
     print(f"{policy}: max end-position deviation {dev * 1000:.2f} m over {EPISODES} episodes")
     assert dev < 0.1
+
+
+@pytest.mark.slow
+def test_mavlink_mode_equals_direct_mode_in_jsbsim():
+    mission = mission_mod.loads("", "<test>")
+    runs = {
+        g: fly(
+            mission, make_policy("intercept", mission), FlyOptions(guidance=g), 3, seed=3, backend="jsbsim"
+        )
+        for g in ("direct", "mavlink")
+    }
+    assert runs["mavlink"]["outcomes"] == runs["direct"]["outcomes"]
+    assert runs["mavlink"]["counters"].get("missed_decisions", 0) == 0
