@@ -197,7 +197,7 @@ class Fleet:
                     try:
                         self._dispatch(port, msg)
                     except Exception:  # noqa: BLE001 - one bad message must never stop the fleet
-                        self.stats["handler_exception"] += 1
+                        link.count(self.stats, "handler_exception")
                         log.exception(
                             "fleet: message %s from %s crashed its handler", msg.get_type(), port.name
                         )
@@ -209,7 +209,7 @@ class Fleet:
         target = getattr(msg, "target_system", None)
         vehicle = self.vehicles.get(target)
         if vehicle is None or not vehicle.for_me(msg):
-            self.stats["not_for_me"] += 1
+            link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
         reply = vehicle.handle(msg)
         self._send(reply.frames, [port])

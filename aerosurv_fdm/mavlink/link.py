@@ -18,6 +18,7 @@ os.environ["MAVLINK20"] = "1"  # before the dialect import: MAVLink 2 framing an
 import hashlib  # noqa: E402
 import hmac  # noqa: E402
 import ipaddress  # noqa: E402
+import logging  # noqa: E402
 import select  # noqa: E402
 import socket  # noqa: E402
 import struct  # noqa: E402
@@ -29,6 +30,16 @@ from typing import Any, Protocol  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as _mav  # noqa: E402
 
 Message = Any  # a pymavlink message object; typed loosely so no other module needs pymavlink
+log = logging.getLogger("aerosurv.mavlink")
+
+
+def count(stats: Counter[str], reason: str, detail: str = "") -> None:
+    """Count an event and log the first three of its kind, then every 1000th (floods stay readable)."""
+    stats[reason] += 1
+    n = stats[reason]
+    if n <= 3 or n % 1000 == 0:
+        log.info("%s (%d so far)%s", reason, n, f": {detail}" if detail else "")
+
 
 # --- constants the rest of the package uses ------------------------------------------------------
 TYPE_FIXED_WING = _mav.MAV_TYPE_FIXED_WING
@@ -251,22 +262,22 @@ class Parser:
         self._reset()
         try:
             decoded = self._mav.parse_buffer(datagram) or []
-        except Exception:  # noqa: BLE001 - a receiver must survive any input
-            self.stats["parser_exception"] += 1
+        except Exception as exc:  # noqa: BLE001 - a receiver must survive any input
+            count(self.stats, "parser_exception", repr(exc))
             decoded = []
         if self._mav.buf_len() > 0:
-            self.stats["truncated"] += 1
+            count(self.stats, "truncated", f"{self._mav.buf_len()} bytes left")
         self._reset()
         good = []
         for msg in decoded:
             kind = msg.get_type()
             if kind == "BAD_DATA":
-                self.stats[_reason(msg, self._mav.sig_failure)] += 1
+                count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
             elif kind.startswith("UNKNOWN"):
-                self.stats["unknown_id"] += 1
+                count(self.stats, "unknown_id", kind)
             else:
                 if self.signing and getattr(msg, "_signed", False) is False:
-                    self.stats["unsigned_accepted"] += 1
+                    count(self.stats, "unsigned_accepted", kind)
                 good.append(msg)
         return good
 

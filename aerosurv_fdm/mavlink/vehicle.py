@@ -9,15 +9,12 @@ never raised. It owns no socket and no world: the fleet feeds it states and mess
 
 from __future__ import annotations
 
-import logging
 import math
 from collections import Counter
 from dataclasses import dataclass, field
 
 from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.link import Message
-
-log = logging.getLogger("aerosurv.mavlink")
 
 # ArduPlane custom mode numbers (Plane/mode.h)
 MODE_MANUAL, MODE_AUTO, MODE_RTL, MODE_LOITER, MODE_GUIDED = 0, 10, 11, 12, 15
@@ -230,10 +227,7 @@ class VehicleEndpoint:
     # --- commands -----------------------------------------------------------------------------
 
     def _count(self, reason: str, detail: str) -> None:
-        self.stats[reason] += 1
-        n = self.stats[reason]
-        if n <= 3 or n % 1000 == 0:
-            log.info("vehicle %d: %s (%d so far): %s", self.sysid, reason, n, detail)
+        link.count(self.stats, reason, f"vehicle {self.sysid}: {detail}")
 
     def _ack(self, msg: Message, command: int, result: int) -> bytes:
         self.stats[f"ack_{result}"] += 1
