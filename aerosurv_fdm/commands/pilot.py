@@ -37,11 +37,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--idle-timeout", type=float, default=30.0, help="give up after this long without traffic (s)"
     )
     p.add_argument("--json", action="store_true", help="print the pilot's counters as JSON at the end")
+    p.add_argument("--verbose", action="store_true", help="log rejected input and refused commands")
     p.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
+    )
     mission = load_mission(args)
     seed = mission.seed if args.seed is None else args.seed
     key = load_key(args.signing_key) if args.signing_key else None

@@ -102,6 +102,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(e.g. udpin:127.0.0.1:14560); default: in-process pilot",
     )
     g.add_argument(
+        "--verbose",
+        action="store_true",
+        help="log every kind of rejected input (first three of each, then every 1000th)",
+    )
+    g.add_argument(
         "--backend",
         choices=("jsbsim", "kinematic"),
         default="jsbsim",
@@ -137,7 +142,9 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
     """`aerosurv fly` with MAVLink options: (JSON summary, human text)."""
     from aerosurv_fdm.policies.resolve import make_policy
 
-    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
+    )
     opts = options_from(args)
     policy = make_policy(args.policy, mission, greedy=args.greedy)
     quiet = getattr(args, "quiet", False)
