@@ -19,7 +19,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train the RBF network (PSw/EV, Boltzmann) on a mission")
     add_mission_argument(p)
     p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
-    p.add_argument("--resume", action="store_true", help="continue the run folder's last checkpoint")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the run folder's last checkpoint (a fresh start when it has none)")
     add_episode_options(p, episodes=None)
     p.set_defaults(func=main)
 
