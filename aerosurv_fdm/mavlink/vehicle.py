@@ -276,7 +276,6 @@ class VehicleEndpoint:
                         target_component=msg.get_srcComponent(),
                         count=0,
                         mission_type=msg.mission_type,
-                        opaque_id=0,
                     )
                 ]
             )

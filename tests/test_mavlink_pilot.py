@@ -1,0 +1,129 @@
+"""The pilot: decides only on a complete decision point, retries without ACK, falls back to COMMAND_LONG."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.geodesy import LocalFrame
+from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink.pilot import Pilot
+from aerosurv_fdm.policies.baselines import PursuitPolicy
+from aerosurv_fdm.sentinel import Sentinel
+
+
+def _pilot(retries: int = 2):
+    mission = mission_mod.loads("", "<test>", (f"mavlink.retries={retries}", "mavlink.ack_timeout_s=0.05"))
+    ours, theirs = link.memory_pair()
+    frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
+    pilot = Pilot(
+        mission.mavlink,
+        PursuitPolicy(mission),
+        Sentinel.for_mission(mission),
+        frame,
+        mission.actions.deltas_deg,
+        mission.dt_h * 3600,
+        3,
+        ours,
+        np.random.default_rng(0),
+    )
+    return pilot, theirs
+
+
+def _burst(theirs, time_ms: int, sysids=(1, 2, 3), adsb: bool = True) -> None:
+    for s in (*sysids, 10):
+        c = link.Codec(s, 1)
+        theirs.send(
+            c.encode(
+                "GLOBAL_POSITION_INT",
+                time_boot_ms=time_ms,
+                lat=450000000 + s * 1000000,
+                lon=100000000,
+                alt=4000000,
+                relative_alt=4000000,
+                vx=0,
+                vy=0,
+                vz=0,
+                hdg=9000,
+            )
+        )
+    if adsb:
+        theirs.send(
+            link.Codec(10, 1).encode(
+                "ADSB_VEHICLE",
+                ICAO_address=0x00C0DE,
+                lat=446000000,
+                lon=102000000,
+                altitude_type=1,
+                altitude=0,
+                heading=18000,
+                hor_velocity=12500,
+                ver_velocity=0,
+                callsign=b"UFV1",
+                emitter_type=14,
+                tslc=0,
+                flags=95,
+                squawk=0,
+            )
+        )
+
+
+def _commands(theirs) -> list:
+    msgs = [m for d in theirs.recv() for m in link.Parser().feed(d)]
+    return [m for m in msgs if m.get_type() in ("COMMAND_INT", "COMMAND_LONG")]
+
+
+def test_decides_only_when_every_searcher_and_the_ufv_reported_the_decision_time():
+    pilot, theirs = _pilot()
+    _burst(theirs, 360_000, sysids=(1, 2))
+    pilot.poll()
+    _burst(theirs, 100_000)  # inside a leg: not a decision point
+    pilot.poll()
+    _burst(theirs, 720_000, adsb=False)
+    pilot.poll()
+    assert pilot.stats["decisions"] == 0 and _commands(theirs) == []
+    _burst(theirs, 1_080_000)
+    pilot.poll()
+    cmds = _commands(theirs)
+    assert pilot.stats["decisions"] == 1 and len(cmds) == 3
+    assert all(c.get_type() == "COMMAND_INT" and c.command == link.CMD_GUIDED_CHANGE_HEADING for c in cmds)
+    assert all(0 <= c.param2 < 360 and c.param1 == 0 for c in cmds)
+    _burst(theirs, 1_080_000)  # a repeated burst is not a new decision
+    pilot.poll()
+    assert pilot.stats["decisions"] == 1
+
+
+def test_resends_without_ack_then_gives_up():
+    pilot, theirs = _pilot(retries=2)
+    _burst(theirs, 360_000)
+    pilot.poll()
+    assert len(_commands(theirs)) == 3
+    deadline = time.monotonic() + 2.0
+    while pilot.pending and time.monotonic() < deadline:
+        time.sleep(0.06)
+        pilot.poll()
+    assert pilot.stats["resent"] == 6 and pilot.stats["no_ack"] == 3 and not pilot.pending
+
+
+def test_unsupported_command_int_falls_back_to_command_long():
+    pilot, theirs = _pilot()
+    _burst(theirs, 360_000)
+    pilot.poll()
+    first = _commands(theirs)[0]
+    theirs.send(
+        link.Codec(first.target_system, 1).encode(
+            "COMMAND_ACK",
+            command=first.command,
+            result=link.RESULT_UNSUPPORTED,
+            progress=0,
+            result_param2=0,
+            target_system=246,
+            target_component=191,
+        )
+    )
+    pilot.poll()
+    again = [c for c in _commands(theirs) if c.target_system == first.target_system]
+    assert again and again[0].get_type() == "COMMAND_LONG" and again[0].param2 == first.param2
+    assert pilot.stats["fallback_long"] == 1
