@@ -139,6 +139,15 @@ def test_udp_flood_then_a_valid_command_is_answered():
         got = acks(sender)
     assert got and got[0][2] == link.RESULT_ACCEPTED
     assert fleet.counters().get("udp.garbage", 0) > 1000
+    # a sender of nothing but junk never becomes a peer: it gets no telemetry, the real client does
+    junk = link.open_link(f"udpout:127.0.0.1:{port.local_port}")
+    junk.send(b"\xfd junk")
+    fleet.service(0.05)
+    for rate in fleet.rates.values():
+        rate.next = 0.0
+    fleet.telemetry(time.monotonic())
+    assert junk.recv(0.2) == [] and sender.recv(0.2)
+    junk.close()
     sender.close()
     port.close()
 

@@ -190,8 +190,11 @@ class Fleet:
             else:
                 time.sleep(timeout)
         for port in self.ports:
-            for datagram in port.transport.recv(0.0):
-                for msg in port.parser.feed(datagram):
+            for datagram, peer in self._receive(port.transport):
+                messages = port.parser.feed(datagram)
+                if messages and peer is not None:
+                    port.transport.add_peer(peer)  # only a sender of valid frames gets telemetry
+                for msg in messages:
                     if self.tlog is not None:
                         self.tlog.write(link.frame_bytes(msg))
                     try:
@@ -201,6 +204,12 @@ class Fleet:
                         log.exception(
                             "fleet: message %s from %s crashed its handler", msg.get_type(), port.name
                         )
+
+    @staticmethod
+    def _receive(transport: link.Transport) -> list[tuple[bytes, tuple[str, int] | None]]:
+        if isinstance(transport, link.UdpLink):
+            return transport.recv_from(0.0)
+        return [(d, None) for d in transport.recv(0.0)]
 
     def _dispatch(self, port: Port, msg: link.Message) -> None:
         if msg.get_type() == "HEARTBEAT":

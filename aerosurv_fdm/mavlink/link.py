@@ -365,8 +365,8 @@ class UdpLink:
             except OSError:
                 self.send_errors += 1
 
-    def recv(self, timeout: float = 0.0) -> list[bytes]:
-        """Every datagram waiting, after waiting at most `timeout` s for the first."""
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, tuple[str, int]]]:
+        """Every (datagram, sender) waiting, after waiting at most `timeout` s for the first."""
         if timeout > 0:
             ready, _, _ = select.select([self._sock], [], [], timeout)
             if not ready:
@@ -374,14 +374,23 @@ class UdpLink:
         out = []
         for _ in range(4096):
             try:
-                data, peer = self._sock.recvfrom(65535)
+                out.append(self._sock.recvfrom(65535))
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 self.send_errors += 1  # ICMP port unreachable from an earlier send
-                continue
-            if not self.fixed and peer not in self._peers:
-                self._peers.append(peer)
+        return out
+
+    def add_peer(self, peer: tuple[str, int]) -> None:
+        """Answer this sender from now on (udpin); a receiver calls it only for senders of valid frames."""
+        if not self.fixed and peer not in self._peers:
+            self._peers.append(peer)
+
+    def recv(self, timeout: float = 0.0) -> list[bytes]:
+        """Every datagram waiting; every sender becomes a peer (clients that trust their link)."""
+        out = []
+        for data, peer in self.recv_from(timeout):
+            self.add_peer(peer)
             out.append(data)
         return out
 
