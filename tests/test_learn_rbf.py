@@ -70,3 +70,16 @@ def test_a_grid_too_large_for_memory_is_refused_with_a_fix():
 def test_a_grid_too_coarse_for_the_kernel_is_refused():
     with pytest.raises(GridError, match="no unit within"):
         auto_eta(RbfGrid(11, 4, 0.142, 1e-5, 5))
+
+
+@pytest.mark.parametrize("n_actions", [5, 3])
+def test_action_weights_equal_the_plain_sum(n_actions):
+    rng = np.random.default_rng(2)
+    w = rng.normal(size=(500, n_actions)).astype(np.float32)
+    idx, phi = rng.integers(0, 500, 300), rng.random(300)
+    out = np.empty(n_actions)
+    action_weights(w, idx, phi, 10, 250, out)
+    expect = np.zeros(n_actions)
+    for k, f in zip(idx[10:260], phi[10:260]):
+        expect += w[k].astype(float) * f
+    np.testing.assert_array_equal(out, expect)

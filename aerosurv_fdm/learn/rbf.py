@@ -193,16 +193,33 @@ def cell_index(s, centres) -> int:
 
 @nb.njit(cache=True)
 def action_weights(w, idx, phi, start, count, out) -> None:
-    """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64."""
-    out[:] = 0.0
-    n_actions = w.shape[1]
+    """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64 in list order.
+
+    The paper's five actions get scalar accumulators (kept in registers; through `out` every term would
+    be a store and a reload, ~25 % slower); the sums are the same either way.
+    """
     end = start + count
+    if w.shape[1] == 5:
+        a0 = a1 = a2 = a3 = a4 = 0.0
+        for p in range(start, end):
+            if p + AHEAD < end:
+                prefetch_row(w, idx[p + AHEAD])
+            k = idx[p]
+            f = phi[p]
+            a0 += w[k, 0] * f
+            a1 += w[k, 1] * f
+            a2 += w[k, 2] * f
+            a3 += w[k, 3] * f
+            a4 += w[k, 4] * f
+        out[0], out[1], out[2], out[3], out[4] = a0, a1, a2, a3, a4
+        return
+    out[:] = 0.0
     for p in range(start, end):
         if p + AHEAD < end:
             prefetch_row(w, idx[p + AHEAD])
         k = idx[p]
         f = phi[p]
-        for a in range(n_actions):
+        for a in range(w.shape[1]):
             out[a] += w[k, a] * f
 
 
