@@ -25,6 +25,12 @@ MAVPROXY = shutil.which("mavproxy.py") or str(Path(sys.executable).parent / "mav
 HEADING = 270.0
 
 
+def _mavproxy() -> list[str]:
+    """The MAVProxy command; CI installs it with the test extra, so its absence is a failure, not a skip."""
+    assert Path(MAVPROXY).exists(), "MAVProxy is missing: pip install -e '.[test]'"
+    return [sys.executable, MAVPROXY]
+
+
 def _free_udp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -74,7 +80,6 @@ def _stop(proc: subprocess.Popen) -> None:
             proc.wait(timeout=5)
 
 
-@pytest.mark.skipif(not Path(MAVPROXY).exists(), reason="MAVProxy not installed (pip install .[test])")
 @pytest.mark.parametrize("backend", ["kinematic", pytest.param("jsbsim", marks=pytest.mark.slow)])
 def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
     gcs_port, out_port = _free_udp_port(), _free_udp_port()
@@ -106,8 +111,7 @@ def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
     )
     mavproxy = subprocess.Popen(
         [
-            sys.executable,
-            MAVPROXY,
+            *_mavproxy(),
             f"--master=udpin:127.0.0.1:{gcs_port}",
             f"--out=udpout:127.0.0.1:{out_port}",
             f"--state-basedir={tmp_path}",

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_mavlink_e2e_mavproxy import MAVPROXY, Console, _free_udp_port, _stop
+from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _mavproxy, _stop
 
 from aerosurv_fdm.mavlink.signing import generate
 
@@ -40,7 +40,7 @@ def _run(
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
-    cmd = [sys.executable, MAVPROXY, f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"]
+    cmd = [*_mavproxy(), f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"]
     if passphrase:
         cmd.append(f"--cmd=signing key {passphrase}")
     mavproxy = subprocess.Popen(
@@ -49,7 +49,6 @@ def _run(
     return Console(mavproxy), mavproxy, fly
 
 
-@pytest.mark.skipif(not Path(MAVPROXY).exists(), reason="MAVProxy not installed (pip install .[test])")
 @pytest.mark.parametrize("keyed", [False, True])
 def test_only_a_keyed_mavproxy_is_obeyed(tmp_path, keyed):
     key = tmp_path / "fleet.key"

@@ -100,12 +100,12 @@ def test_writer_reader_round_trip(tmp_path):
 
 
 def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
-    from test_mavlink_e2e_mavproxy import MAVPROXY, Console, _free_udp_port, _stop
+    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _mavproxy, _stop
 
     path, _ = flown
     port = _free_udp_port()
     mavproxy = subprocess.Popen(
-        [sys.executable, MAVPROXY, f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"],
+        [*_mavproxy(), f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
