@@ -27,6 +27,7 @@ import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.evaluate import evaluate
+from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world import physics
@@ -58,19 +59,17 @@ def paired_difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float
     return d.mean(), d.mean() - half, d.mean() + half
 
 
-def kinematic_outcomes(mission: mission_mod.Mission, policy_spec: str, episodes: Episodes,
+def kinematic_outcomes(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
                        seed: int) -> np.ndarray:
     """Outcome per episode on the kinematic backend (the evaluation loop every command uses)."""
-    policy = make_policy(policy_spec, mission, greedy=False)
     result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes,
                       rng(seed, "policy"))
     return result.outcomes.astype(np.int64)
 
 
-def jsbsim_flights(mission: mission_mod.Mission, policy_spec: str, episodes: Episodes,
+def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
                    seed: int) -> tuple[np.ndarray, list[dict], float, float]:
     """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy), wall s, sim s."""
-    policy = make_policy(policy_spec, mission, greedy=False)
     sentinel, gen = Sentinel.for_mission(mission), rng(seed, "policy")
     outcomes = np.empty(len(episodes), dtype=np.int64)
     decisions: list[dict] = []
@@ -164,10 +163,11 @@ def main(argv: list[str] | None = None) -> int:
     seed = base.seed if args.seed is None else args.seed
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
 
+    policy = make_policy(args.policy, base)  # a trained policy is checked against the mission it learnt
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
-    kin = {"kinematic": kinematic_outcomes(base, args.policy, episodes, seed),
-           "kinematic-arc": kinematic_outcomes(arc, args.policy, episodes, seed)}
-    jsb, decisions, wall_s, sim_s = jsbsim_flights(flown, args.policy, episodes, seed)
+    kin = {"kinematic": kinematic_outcomes(base, policy, episodes, seed),
+           "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}
+    jsb, decisions, wall_s, sim_s = jsbsim_flights(flown, policy, episodes, seed)
     rows = [rate_rows(k, v) for k, v in kin.items()] + [rate_rows("jsbsim", jsb)]
     ok = jsb != FLIGHT_ERROR
     diffs = {ref: {o.name.lower(): paired_difference(jsb[ok] == o, out[ok] == o) for o in OUTCOMES}
