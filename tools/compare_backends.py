@@ -120,6 +120,18 @@ def rate_rows(name: str, outcomes: np.ndarray) -> dict:
     return row
 
 
+def agreement(jsb: np.ndarray, kin: np.ndarray) -> str:
+    """Share of episodes with the same outcome, and the table of kinematic -> JSBSim outcomes."""
+    names = [o.name.lower() for o in OUTCOMES] + ["flight error"]
+    codes = [int(o) for o in OUTCOMES] + [FLIGHT_ERROR]
+    lines = [f"same outcome in {100 * np.mean(jsb == kin):.1f} % of the episodes", "",
+             "| kinematic \\ JSBSim | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for name, k in zip(names[:-1], codes[:-1]):
+        counts = [str(int(np.sum((kin == k) & (jsb == j)))) for j in codes]
+        lines.append(f"| {name} | " + " | ".join(counts) + " |")
+    return "\n".join(lines)
+
+
 def markdown(rows: list[dict], diffs: dict, devs: dict, speed: dict) -> str:
     lines = ["| backend | " + " | ".join(o.name.lower() for o in OUTCOMES) + " | flight errors |",
              "|---|" + "---|" * (len(OUTCOMES) + 1)]
@@ -176,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     speed = {"wall_s": wall_s, "episodes": args.episodes, "sim_h": sim_s / 3600.0,
              "rtf_per_aircraft": sim_s * base.searchers.count / wall_s}
     print(markdown(rows, diffs, devs, speed))
+    print("\n" + agreement(jsb, kin["kinematic"]))
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
