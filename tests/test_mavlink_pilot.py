@@ -32,6 +32,21 @@ def _pilot(retries: int = 2):
     return pilot, theirs
 
 
+def _heartbeats(theirs, mode: int = 15) -> None:
+    for s in (1, 2, 3):
+        theirs.send(
+            link.Codec(s, 1).encode(
+                "HEARTBEAT",
+                type=1,
+                autopilot=3,
+                base_mode=153,
+                custom_mode=mode,
+                system_status=4,
+                mavlink_version=3,
+            )
+        )
+
+
 def _burst(theirs, time_ms: int, sysids=(1, 2, 3), adsb: bool = True) -> None:
     for s in (*sysids, 10):
         c = link.Codec(s, 1)
@@ -77,6 +92,7 @@ def _commands(theirs) -> list:
 
 def test_decides_only_when_every_searcher_and_the_ufv_reported_the_decision_time():
     pilot, theirs = _pilot()
+    _heartbeats(theirs)
     _burst(theirs, 360_000, sysids=(1, 2))
     pilot.poll()
     _burst(theirs, 100_000)  # inside a leg: not a decision point
@@ -97,6 +113,7 @@ def test_decides_only_when_every_searcher_and_the_ufv_reported_the_decision_time
 
 def test_resends_without_ack_then_gives_up():
     pilot, theirs = _pilot(retries=2)
+    _heartbeats(theirs)
     _burst(theirs, 360_000)
     pilot.poll()
     assert len(_commands(theirs)) == 3
@@ -109,6 +126,7 @@ def test_resends_without_ack_then_gives_up():
 
 def test_unsupported_command_int_falls_back_to_command_long():
     pilot, theirs = _pilot()
+    _heartbeats(theirs)
     _burst(theirs, 360_000)
     pilot.poll()
     first = _commands(theirs)[0]
@@ -127,3 +145,27 @@ def test_unsupported_command_int_falls_back_to_command_long():
     again = [c for c in _commands(theirs) if c.target_system == first.target_system]
     assert again and again[0].get_type() == "COMMAND_LONG" and again[0].param2 == first.param2
     assert pilot.stats["fallback_long"] == 1
+
+
+def test_switches_to_guided_before_sending_the_course():
+    pilot, theirs = _pilot()
+    _heartbeats(theirs, mode=10)
+    pilot.poll()
+    _burst(theirs, 360_000)
+    pilot.poll()
+    first = _commands(theirs)
+    assert [c.command for c in first] == [link.CMD_DO_SET_MODE] * 3  # no heading before GUIDED is ACKed
+    for c in first:
+        theirs.send(
+            link.Codec(c.target_system, 1).encode(
+                "COMMAND_ACK",
+                command=c.command,
+                result=link.RESULT_ACCEPTED,
+                progress=0,
+                result_param2=0,
+                target_system=246,
+                target_component=191,
+            )
+        )
+    pilot.poll()
+    assert [c.command for c in _commands(theirs)] == [link.CMD_GUIDED_CHANGE_HEADING] * 3

@@ -225,12 +225,24 @@ class Pilot:
             return
         del self.pending[(sysid, command)]
         if command == link.CMD_GUIDED_CHANGE_HEADING and result == link.RESULT_FAILED:
-            self._after_mode[sysid] = p.params  # not in GUIDED (yet): switch, then send it again
-            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
-        elif command == link.CMD_DO_SET_MODE and result == link.RESULT_ACCEPTED and sysid in self._after_mode:
-            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
-        if result != link.RESULT_ACCEPTED:
+            log.info("pilot: %d is not in GUIDED; switching it and sending the course again", sysid)
+            self.modes[sysid] = -1
+            self._guide(sysid, p.params)
+        elif command == link.CMD_DO_SET_MODE and result == link.RESULT_ACCEPTED:
+            self.modes[sysid] = MODE_GUIDED
+            if sysid in self._after_mode:
+                self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
+        elif result != link.RESULT_ACCEPTED:
             log.warning("pilot: %s refused by %d (result %d)", link.command_name(command), sysid, result)
+
+    def _guide(self, sysid: int, params: tuple[float, ...]) -> None:
+        """Send a heading change, or hold it until the searcher has ACKed the switch to GUIDED."""
+        if self.modes.get(sysid) == MODE_GUIDED:
+            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, params)
+            return
+        self._after_mode[sysid] = params
+        if (sysid, link.CMD_DO_SET_MODE) not in self.pending:
+            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
 
     # --- deciding -------------------------------------------------------------------------------
 
@@ -250,7 +262,7 @@ class Pilot:
         for sysid, fix, a in zip(self.ids, fixes, actions):
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
-            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, (0.0, float(course), self.cfg.turn_accel_ms2))
+            self._guide(sysid, (0.0, float(course), self.cfg.turn_accel_ms2))
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
         """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
