@@ -6,10 +6,12 @@ the text allows, the cheap baselines first (random / pursuit / intercept, in-pro
 episodes for every reading), scores them against the paper, and then trains the learner (the `aerosurv
 train` CLI, one process per run, sequentially) on a few chosen candidates for all three conditions.
 
-Run:
+Run (the exact commands behind docs/calibration.md are listed there):
   .venv/bin/python tools/calibrate.py probe [--episodes 3000] [--seed 1] [--out runs/calibrate]
+  .venv/bin/python tools/calibrate.py sweep [--episodes 3000]      # far-field magnitude, outside the text
   .venv/bin/python tools/calibrate.py learn --candidates printed,cont-esc [--episodes 20000] [--seed 1]
-Both write JSON into --out and print a markdown table (the numbers quoted in docs/calibration.md).
+      [--conds 1,2,3] [--set learner.eta=...] [--tag=-eta300]
+All write JSON into --out and print a markdown table.
 """
 
 from __future__ import annotations
@@ -203,8 +205,8 @@ def learn(args: argparse.Namespace) -> None:
                 shutil.rmtree(run_dir)
             rows.append(train_one(cond, overrides, args.episodes, args.seed, run_dir))
             print(json.dumps(rows[-1]), flush=True)
-        (out / f"learn-{cand}{args.tag}.json").write_text(json.dumps({"candidate": cand, "overrides": list(overrides),
-                                                            "rows": rows}, indent=1), encoding="utf-8")
+        payload = {"candidate": cand, "overrides": list(overrides), "seed": args.seed, "rows": rows}
+        (out / f"learn-{cand}{args.tag}-s{args.seed}.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
         print(learn_table(cand + args.tag, rows))
 
 

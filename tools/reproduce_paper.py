@@ -104,8 +104,11 @@ def fig7(curves: dict[int, np.ndarray], x: np.ndarray, prefix: str, seeds: list[
 
 
 def fig8(prefix: str, runs: dict[int, Path], seed: int, k: int, path: Path) -> dict[str, Any]:
-    """The same UFV episodes flown by the cond-1 and cond-2 policies; draws the first one cond 2 detects
-    and cond 1 does not (the paper's Fig. 8 situation), else the first episode."""
+    """The same UFV episodes flown by the cond-1 and cond-2 policies, one of them drawn side by side.
+
+    Why the pick rule: the paper shows an episode condition 2 detects and condition 1 does not; where our
+    policies never produce one, the figure says so and shows the opposite case rather than hiding it.
+    """
     from aerosurv_fdm.plots import side_by_side
 
     episodes = draw_episodes(rng(FIG8_SEED_OFFSET + seed, "episodes"), k)
@@ -119,13 +122,17 @@ def fig8(prefix: str, runs: dict[int, Path], seed: int, k: int, path: Path) -> d
         flown[cond] = (res.trajectories, res.outcomes)
     ok1 = flown[1][1] == Outcome.SUCCESS
     ok2 = flown[2][1] == Outcome.SUCCESS
-    picks = np.flatnonzero(ok2 & ~ok1)
-    pick = int(picks[0]) if len(picks) else 0
+    # the paper's situation (cond 2 detects, cond 1 does not); else the opposite one; else the first episode
+    choices = [(np.flatnonzero(ok2 & ~ok1), "cond 2 success, cond 1 failure (the paper's Fig. 8 situation)"),
+               (np.flatnonzero(ok1 & ~ok2), "no episode with cond 2 success and cond 1 failure: the opposite one"),
+               (np.arange(k), "both policies had the same outcome in every episode: the first one")]
+    picks, because = next((c, b) for c, b in choices if len(c))
+    pick = int(picks[0])
     det = mission_mod.load(f"{prefix}-cond2").detection.radius_km
     side_by_side([("(a) condition 1", flown[1][0][pick]), ("(b) condition 2", flown[2][0][pick])], det, path)
-    return {"episodes": k, "picked": pick, "picked_because": "cond 2 success, cond 1 failure" if len(picks)
-            else "no such episode: the first one", "cond1_success": round(100 * float(ok1.mean()), 2),
-            "cond2_success": round(100 * float(ok2.mean()), 2), "only_cond2": int(len(picks)),
+    return {"episodes": k, "picked": pick, "picked_because": because,
+            "cond1_success": round(100 * float(ok1.mean()), 2), "cond2_success": round(100 * float(ok2.mean()), 2),
+            "only_cond2": int((ok2 & ~ok1).sum()),
             "only_cond1": int((ok1 & ~ok2).sum()), "policy": "Boltzmann at the final training temperature",
             "seed": seed}
 
@@ -155,7 +162,8 @@ def section(summary: dict[str, Any]) -> str:
     return "\n".join([
         f"## Missions `{prefix}-cond1..3`", "",
         f"Command: `{summary['command']}` ({summary['episodes']} episodes per run, seeds "
-        f"{', '.join(map(str, summary['seeds']))}; training wall time {summary['wall_s']:.0f} s in total).", "",
+        f"{', '.join(map(str, summary['seeds']))}; compiled training loop {summary['training_loop_s']:.0f} s summed "
+        "over the runs, from their metrics.csv; finished run folders are reused, not retrained).", "",
         "All rates in % of the episodes of a 1000-episode block (first block = episodes 1-1000, final block = "
         "19 001-20 000 for 20 000 episodes); ours = mean over seeds, (min-max) over seeds.", "",
         table(summary), "",
@@ -203,6 +211,7 @@ def main() -> None:
                   f"({res['trained_now']} trained now)", flush=True)
             metrics[cond].append(read_metrics(run_dir))
     wall = time.perf_counter() - started
+    loop_s = sum(r["wall_s"] for c in CONDITIONS for run in metrics[c] for r in run)
     x = np.asarray([r["episode_end"] for r in metrics[1][0]])
     curves = {c: 100.0 * np.asarray([[r["success_rate"] for r in run] for run in metrics[c]]) for c in CONDITIONS}
     conditions = {}
@@ -218,6 +227,7 @@ def main() -> None:
            "--episodes", str(args.episodes)]
     summary: dict[str, Any] = {"prefix": prefix, "seeds": seeds, "episodes": args.episodes,
                                "command": ".venv/bin/python " + " ".join(cmd), "wall_s": round(wall, 1),
+                               "training_loop_s": round(loop_s, 1),
                                "conditions": conditions, "paper": PAPER}
     fig7(curves, x, prefix, seeds, out / "fig7.png")
     summary["fig8"] = fig8(prefix, {c: out / f"cond{c}-s{seeds[0]}" for c in (1, 2)}, seeds[0],
