@@ -107,7 +107,6 @@ class Fleet:
             "position": Rate(cfg.position_hz, now),
         }
         self.sim_s = 0.0
-        self.bytes_out = 0
 
     def add_link(self, name: str, transport: link.Transport) -> Port:
         port = Port(name, transport, link.Parser(self.key))
@@ -120,7 +119,6 @@ class Fleet:
         for frame in frames:
             for port in self.ports if ports is None else ports:
                 port.transport.send(frame)
-                self.bytes_out += len(frame)
             if self.tlog is not None:
                 self.tlog.write(frame)
 

@@ -298,6 +298,8 @@ def is_signed(msg: Message) -> bool:
 class Transport(Protocol):
     """A datagram link: whole frames in, whole frames out."""
 
+    bytes_sent: int
+
     def send(self, data: bytes) -> None: ...
 
     def recv(self, timeout: float = 0.0) -> list[bytes]: ...

@@ -84,14 +84,12 @@ class Pilot:
         self.stats: Counter[str] = Counter()
         self.outcomes: list[str] = []
         self.done = False
-        self.bytes_out = 0
         self._next_heartbeat = 0.0
 
     # --- output ---------------------------------------------------------------------------------
 
     def _send(self, frame: bytes) -> None:
         self.transport.send(frame)
-        self.bytes_out += len(frame)
 
     def _command(self, p: Pending) -> None:
         fields = dict(target_system=p.sysid, target_component=1, command=p.command)

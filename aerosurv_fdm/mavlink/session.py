@@ -162,7 +162,7 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
     text = (
         f"{opts.guidance} guidance, {args.backend} world, {args.episodes} episodes "
         f"in {summary['wall_s']:.2f} s: "
-        f"success {100 * summary['success_rate']:.1f} %; links got {summary['bytes_to_links']} bytes; "
+        f"success {100 * summary['success_rate']:.1f} %; bytes sent per link {summary['bytes_by_link']}; "
         f"counters {summary['counters']}"
     )
     return summary, text
@@ -252,7 +252,7 @@ def fly(
         "final_searcher_xy_km": final_xy,
         "wall_s": round(wall, 4),
         "sim_s": fleet.sim_s,
-        "bytes_to_links": fleet.bytes_out,
+        "bytes_by_link": {p.name: p.transport.bytes_sent for p in fleet.ports},
         "counters": fleet.counters(),
     }
     if pilot is not None:
