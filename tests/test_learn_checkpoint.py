@@ -38,6 +38,7 @@ def test_round_trip_gives_identical_weights_and_actions(trained, tmp_path):
     tables, meta = checkpoint.load(run, trainer.grid, mission)
     assert meta["episodes_done"] == 300
     assert np.array_equal(tables.w, trainer.tables.w) and np.array_equal(tables.e_cnt, trainer.tables.e_cnt)
+    assert np.array_equal(trainer.tables.e_cells, np.flatnonzero(trainer.tables.e_cnt))  # kept incrementally
     # the other form: non-zero rows
     tables.log = None
     checkpoint.save(tmp_path / "rows.npz", trainer.grid, tables, {"mission_hash": meta["mission_hash"]})

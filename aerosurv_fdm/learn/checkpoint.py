@@ -29,7 +29,8 @@ from aerosurv_fdm.learn.rbf import RbfGrid
 from aerosurv_fdm.mission import Mission
 
 FORMAT = "aerosurv-rbf-psev"
-VERSION = 1
+VERSION = 2
+READABLE = (1, 2)  # 1 stored E with a K-bit mask of visited cells, 2 with their indices
 FILENAME = "checkpoint.npz"
 # sections that decide what a weight means; training (episodes, curriculum) and name/seed may differ
 LEARNT_SECTIONS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward",
@@ -97,8 +98,8 @@ def _save_log(path: Path, tables: Tables) -> list[dict]:
 def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int:
     """Write the checkpoint (and a new log segment) atomically; return the checkpoint's total bytes."""
     path = Path(path)
-    seen = tables.e_cnt > 0
-    arrays = {"e_mask": np.packbits(seen), "e_sum": tables.e_sum[seen], "e_cnt": tables.e_cnt[seen]}
+    cells = tables.e_cells
+    arrays = {"e_idx": cells, "e_sum": tables.e_sum[cells], "e_cnt": tables.e_cnt[cells]}
     record: dict[str, Any] = {"format": FORMAT, "version": VERSION, "grid": asdict(grid)}
     if tables.log is not None:
         record["weights"], record["log_segments"] = "log", _save_log(path, tables)
@@ -124,8 +125,10 @@ def _open(path: Path) -> tuple[Any, dict[str, Any]]:
         raise CheckpointError(f"{path}: not a readable checkpoint ({exc})") from None
     if not isinstance(record, dict) or record.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not an {FORMAT} checkpoint")
-    if record.get("version") != VERSION:
-        raise CheckpointError(f"{path}: format version {record.get('version')}, this program reads {VERSION}")
+    if record.get("version") not in READABLE:
+        raise CheckpointError(
+            f"{path}: format version {record.get('version')}, this program reads {READABLE}"
+        )
     return data, record
 
 
@@ -180,9 +183,15 @@ def load(path: Path, grid: RbfGrid, mission: Mission | None) -> tuple[Tables, di
     arrays = _arrays(path, data, record.get("sha256", {}))
     tables = Tables.zeros(grid)
     try:
-        seen = np.unpackbits(arrays["e_mask"], count=grid.units).astype(bool)
-        tables.e_sum[seen] = arrays["e_sum"]
-        tables.e_cnt[seen] = arrays["e_cnt"]
+        if record["version"] == 1:
+            cells = np.flatnonzero(np.unpackbits(arrays["e_mask"], count=grid.units))
+        else:
+            cells = arrays["e_idx"]
+            if cells.dtype != np.int64 or np.any(np.diff(cells) <= 0) or (len(cells) and cells[0] < 0):
+                raise ValueError("E cell indices not sorted, unique and non-negative")
+        tables.e_sum[cells] = arrays["e_sum"]
+        tables.e_cnt[cells] = arrays["e_cnt"]
+        tables.e_cells = cells
         if record.get("weights") == "log":
             _load_log(path, grid, tables, record["log_segments"])
         else:

@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
-from aerosurv_fdm.learn.rbf import RbfGrid, neighbours
+from aerosurv_fdm.learn.rbf import RbfGrid, cells_of, neighbours
 
 
 @dataclass
@@ -51,17 +51,21 @@ class Tables:
     w: np.ndarray  # (K, N) float32 connection weights
     e_sum: np.ndarray  # (K,) float32 sum of rewards per cell
     e_cnt: np.ndarray  # (K,) int32 searcher-episodes per cell
-    log: UpdateLog | None  # None once it is no smaller than the dense rows (or unknown after a resume)
+    log: UpdateLog | None  # None once it is no smaller than the dense rows
+    centres: int
+    # sorted cells with e_cnt > 0, kept as chunks run so a checkpoint need not scan the K cells
+    e_cells: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
 
     @classmethod
     def zeros(cls, grid: RbfGrid) -> Tables:
         grid.require_memory()
         k = grid.units
         return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.float32), np.zeros(k, np.int32),
-                   UpdateLog(grid.inputs))
+                   UpdateLog(grid.inputs), grid.centres)
 
     def record(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
-        """Keep a chunk's updates while the log is smaller than the dense table."""
+        """Note a chunk's updates: the cells whose E changed, and the log while smaller than the table."""
+        self.e_cells = np.union1d(self.e_cells, cells_of(s, self.centres))
         if self.log is None:
             return
         self.log.append(s, a, step)
@@ -72,6 +76,7 @@ class Tables:
         """Forget E (a transfer-learning stage keeps W only)."""
         self.e_sum[:] = 0.0
         self.e_cnt[:] = 0
+        self.e_cells = np.empty(0, np.int64)
 
 
 @nb.njit(cache=True)

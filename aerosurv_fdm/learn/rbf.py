@@ -192,6 +192,15 @@ def cell_index(s, centres) -> int:
 
 
 @nb.njit(cache=True)
+def cells_of(states, centres) -> np.ndarray:
+    """cell_index of every row of states (M, k)."""
+    out = np.empty(states.shape[0], np.int64)
+    for m in range(states.shape[0]):
+        out[m] = cell_index(states[m], centres)
+    return out
+
+
+@nb.njit(cache=True)
 def action_weights(w, idx, phi, start, count, out) -> None:
     """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64 in list order.
 
