@@ -10,14 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from aerosurv_fdm.commands.common import (
-    RUNS_DIR,
-    add_episode_options,
-    add_mission_argument,
-    emit,
-    load_mission,
-)
-from aerosurv_fdm.learn.trainer import Trainer, with_seed
+from aerosurv_fdm.commands.common import add_episode_options, add_mission_argument, emit, load_mission
+from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
 from aerosurv_fdm.progress import Progress
 
 
@@ -33,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     mission = with_seed(load_mission(args), args.seed)
-    run_dir = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}__s{mission.seed}"
+    run_dir = Path(args.out) if args.out else default_run_dir(mission)
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:

@@ -38,6 +38,11 @@ class RunError(AerosurvError):
     """A run folder that cannot be used as asked (exists without --resume, nothing to resume...)."""
 
 
+def default_run_dir(mission: Mission) -> Path:
+    """runs/<mission>__s<seed>: where a run of this mission and seed goes unless told otherwise."""
+    return Path("runs") / f"{mission.name}__s{mission.seed}"
+
+
 def step_cap(params: np.ndarray) -> int:
     """The most decisions an episode can take in this world (the physics' own limits)."""
     t_max = int(params[physics.T_MAX])
