@@ -11,7 +11,7 @@ import pytest
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.learn import checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
-from aerosurv_fdm.learn.policy import RbfPolicy, load_policy
+from aerosurv_fdm.learn.policy import load_policy
 from aerosurv_fdm.learn.rbf import RbfGrid
 from aerosurv_fdm.learn.trainer import Trainer
 
@@ -46,9 +46,8 @@ def test_round_trip_gives_identical_weights_and_actions(trained, tmp_path):
     again, _ = checkpoint.load(tmp_path / "rows.npz", trainer.grid, mission)
     assert np.array_equal(again.w, trainer.tables.w) and np.array_equal(again.e_sum, trainer.tables.e_sum)
     states = _states(mission)
-    live = RbfPolicy(trainer.grid, trainer.tables.w, mission.learner.temperature)
     for greedy in (False, True):
-        live.temperature = 0.0 if greedy else mission.learner.temperature
+        live = trainer.policy(greedy=greedy)
         loaded = load_policy(run, mission, greedy=greedy)
         a = loaded.act(states, np.random.default_rng(1))
         assert a.shape == (400, 3) and a.dtype == np.int64

@@ -22,6 +22,7 @@ from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import checkpoint, curriculum
 from aerosurv_fdm.learn.boltzmann import temperatures
 from aerosurv_fdm.learn.loop import train_chunk
+from aerosurv_fdm.learn.policy import RbfPolicy, final_temperature
 from aerosurv_fdm.learn.psev import Tables
 from aerosurv_fdm.learn.rbf import RbfGrid, learning_rate
 from aerosurv_fdm.learn.report import plot_curve, write_metrics
@@ -122,6 +123,10 @@ class Trainer:
                 "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
                 "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
                 "eta": self.eta, "run_dir": str(self.run_dir)}
+
+    def policy(self, greedy: bool = False) -> RbfPolicy:
+        """The trained policy from the in-memory tables (after `run`; no checkpoint replay needed)."""
+        return RbfPolicy(self.grid, self.tables.w, final_temperature(self.mission), greedy=greedy)
 
     def _train(self, tables: Tables, plan: tuple, done: int, total: int, rows: list[dict[str, Any]],
                gen_ep: np.random.Generator, gen_pol: np.random.Generator, ckpt: Path) -> int:
