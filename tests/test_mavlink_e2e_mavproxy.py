@@ -31,10 +31,17 @@ def _mavproxy() -> list[str]:
     return [sys.executable, MAVPROXY]
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+def _free_udp_port(count: int = 1) -> int | tuple[int, ...]:
+    """Ports free right now; held together while choosing, so two calls cannot return the same one."""
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
+    try:
+        for s in socks:
+            s.bind(("127.0.0.1", 0))
+        ports = tuple(s.getsockname()[1] for s in socks)
+    finally:
+        for s in socks:
+            s.close()
+    return ports[0] if count == 1 else ports
 
 
 class Console:
@@ -82,7 +89,7 @@ def _stop(proc: subprocess.Popen) -> None:
 
 @pytest.mark.parametrize("backend", ["kinematic", pytest.param("jsbsim", marks=pytest.mark.slow)])
 def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
-    gcs_port, out_port = _free_udp_port(), _free_udp_port()
+    gcs_port, out_port = _free_udp_port(2)
     observer = link.open_link(f"udpin:127.0.0.1:{out_port}")
     fly = subprocess.Popen(
         [
