@@ -99,14 +99,8 @@ class StepFlight:
         tr = self.truth
         self._from_xy = tr.searcher_xy[0].copy()
         self._ufv_from = tr.ufv_xy[0].copy()
-        deltas = np.asarray(wrap_pi(self._target - tr.searcher_heading[0]), dtype=float)
-        # The World protocol takes action indices; the exact commanded change is passed as a
-        # one-off action table (searcher i takes action i) so guidance is not rounded to the nearest action.
-        table, self.world.deltas = self.world.deltas, deltas
-        try:
-            self.world.step(np.arange(self.n)[None])
-        finally:
-            self.world.deltas = table
+        # the exact commanded change, not rounded to the nearest discrete action
+        self.world.step_turns(np.asarray(wrap_pi(self._target - tr.searcher_heading[0]), dtype=float)[None])
         self._target = tr.searcher_heading[0].copy()
         self._elapsed = 0.0
 

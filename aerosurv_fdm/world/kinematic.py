@@ -34,9 +34,17 @@ class KinematicWorld:
         return self.truth
 
     def step(self, actions: np.ndarray) -> Truth:
+        return self._step(np.ascontiguousarray(actions, dtype=np.int64), self.deltas)
+
+    def step_turns(self, turns_rad: np.ndarray) -> Truth:
+        """One step with any heading change per searcher (B, n), e.g. a course commanded over MAVLink."""
+        turns = np.ascontiguousarray(turns_rad, dtype=float).reshape(-1)
+        return self._step(np.arange(turns.size, dtype=np.int64).reshape(self.truth.searcher_heading.shape), turns)
+
+    def _step(self, actions: np.ndarray, deltas: np.ndarray) -> Truth:
         tr = self.truth
-        physics.step(tr.searcher_xy, tr.searcher_heading, np.ascontiguousarray(actions, dtype=np.int64),
-                     self.deltas, tr.ufv_xy, tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params)
+        physics.step(tr.searcher_xy, tr.searcher_heading, actions, deltas, tr.ufv_xy, tr.ufv_heading, tr.dest_xy,
+                     tr.t, tr.outcome, self.params)
         return tr
 
     def rewards(self) -> np.ndarray:
