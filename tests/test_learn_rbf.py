@@ -52,7 +52,7 @@ def test_cell_index_is_the_nearest_centre_row_major():
 
 def test_box_bounds_the_candidates_and_eta_is_positive():
     grid = RbfGrid(7, 10, 0.142, 1e-5, 5)
-    assert grid.box == 5**7
+    assert grid.box == 6**7  # at most 5 centres per input lie within r_cut = 0.232; one spare
     assert abs(grid.r_cut - 0.142**2 * np.log(1e5)) < 1e-15
     small = RbfGrid(3, 10, 0.142, 1e-5, 5)
     eta = auto_eta(small)

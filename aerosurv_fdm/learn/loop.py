@@ -53,7 +53,7 @@ def train_chunk(w, e_sum, e_cnt,
     cells = np.empty((t_cap, n), np.int64)
     starts = np.empty((t_cap, n), np.int64)
     counts = np.empty((t_cap, n), np.int64)
-    idx = np.empty(max(16 * box, 1 << 16), np.int64)
+    idx = np.empty(max(4 * box, 1 << 16), np.int64)
     phi = np.empty(idx.shape[0])
     logged = 0
     for e in range(sxy.shape[0]):

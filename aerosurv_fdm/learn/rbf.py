@@ -57,8 +57,12 @@ class RbfGrid:
 
     @property
     def box(self) -> int:
-        """Upper bound of candidates per state: (centres per input within [s - r, s + r]) ** inputs."""
-        per_input = min(self.centres, int(math.floor(2.0 * self.r_cut * self.centres)) + 1)
+        """Upper bound of candidates per state: (centres per input within [s - r, s + r]) ** inputs.
+
+        One centre more per input than the exact floor(2 r c) + 1, so float rounding at an interval end
+        can never overrun the buffers (compiled code does not check bounds).
+        """
+        per_input = min(self.centres, int(math.floor(2.0 * self.r_cut * self.centres)) + 2)
         return min(per_input**self.inputs, self.units)
 
     @property
