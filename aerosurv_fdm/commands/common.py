@@ -24,7 +24,8 @@ def add_mission_argument(p: argparse.ArgumentParser, optional: bool = False) -> 
 def add_episode_options(p: argparse.ArgumentParser, episodes: int | None) -> None:
     """The options of every command that runs episodes."""
     p.add_argument("--seed", type=int, default=None, help="root seed (default: the mission's seed)")
-    p.add_argument("--episodes", type=int, default=episodes, help=f"episodes to run (default {episodes})")
+    default = f"default {episodes}" if episodes is not None else "default: the mission's plan"
+    p.add_argument("--episodes", type=int, default=episodes, help=f"episodes to run ({default})")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 

@@ -13,7 +13,6 @@ from pathlib import Path
 
 from aerosurv_fdm.commands.common import add_mission_argument, emit, load_mission, rates_table
 from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.learn.policy import load_policy
 from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
 from aerosurv_fdm.policies.baselines import BASELINES
 from aerosurv_fdm.progress import Progress
@@ -46,7 +45,7 @@ def main(args: argparse.Namespace) -> int:
     trained = trainer.run(resume=True)
     bar.close()
 
-    policies = {"trained": load_policy(out, mission), **{n: cls(mission) for n, cls in BASELINES.items()}}
+    policies = {"trained": trainer.policy(), **{n: cls(mission) for n, cls in BASELINES.items()}}
     episodes = draw_episodes(rng(mission.seed + 1, "episodes"), args.eval_episodes)  # unseen by training
     rows, pictures = {}, []
     for name, policy in policies.items():
