@@ -3,7 +3,7 @@
 # tools/calibrate.py) as the reading closest to the paper's published table:
 #  - ufv.far_field: continuous. Eq. 6 as printed jumps from 30 to 210 at dth1 and its 210 always beats the
 #    three repulsions (<= 180): an untrained team then detects ~28 % of UFVs, the paper ~1.5 %. Reading the
-#    far field as the continuous a1*dth1 + b1 = 30 gives ~1.3 % and the paper's share of non-reached failures.
+#    far field as the continuous a1*dth1 + b1 = 30 gives ~1.3 %.
 #  - learner.eta: 300 x the automatic 1 / median sum phi^2 (98.04 for this grid). eta is not given in the
 #    paper; with the automatic value the 7-input network barely moves in 20 000 episodes (T = 90 dwarfs W).
 # Everything else keeps the pinned defaults of interpretation.md. It does NOT match the whole table: see
