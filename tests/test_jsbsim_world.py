@@ -151,3 +151,22 @@ def test_guard_stops_the_world_with_the_searcher_named() -> None:
 def test_rates_that_do_not_divide_are_mission_errors() -> None:
     with pytest.raises(MissionError, match="rate_hz / autopilot_hz"):
         JsbsimWorld(load("jsbsim.autopilot_hz=7"))
+
+
+@pytest.mark.parametrize(("rule", "outcome"),
+                         [("decision_points", Outcome.SUCCESS), ("along_flight", Outcome.RUNNING)])
+def test_detection_rules_differ_on_a_chase(rule: str, outcome: Outcome) -> None:
+    """A searcher ends 45 km from where the UFV *was*, but never within 50 km of where it *is*.
+
+    The kinematic point rule (searchers' new positions vs the UFV's old one) calls that a detection;
+    the simultaneous along-flight check does not (docs/sim-to-sim.md: the 16-point gap).
+    """
+    m = mission_mod.load("smoke", (
+        "searchers.positions_km=[[0, 0], [-250, 0], [0, -250]]", "searchers.start_heading=explicit",
+        "searchers.headings_deg=[0, 180, -90]", f"jsbsim.detection_rule={rule}"))
+    w = JsbsimWorld(m)
+    tr = w.reset(Episodes(np.array([np.pi / 2]), np.array([0.0])))  # destination (300, 0)
+    tr.ufv_xy[0] = (75.0, 0.0)  # 75 km ahead of searcher 0, fleeing east at 450 km/h
+    tr = w.step(np.full((1, 3), 2))
+    assert tr.outcome[0] == outcome
+    assert tr.searcher_xy[0, 0, 0] == pytest.approx(30.0, abs=0.1)
