@@ -75,7 +75,6 @@ class UfvConfig:
     a2: float = param(-0.3, doc="repulsion slope (Eq. 7)")
     b2: float = param(60.0, doc="repulsion intercept (Eq. 7)")
     dth2_km: float = param(200.0, lo=0.0, doc="repulsion range (Eq. 7)")
-    snap_to_destination: bool = param(True, doc="fly straight onto the destination within one step")
 
 
 @dataclass(frozen=True)

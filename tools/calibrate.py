@@ -63,7 +63,7 @@ GRID: dict[str, list[tuple[str, tuple[str, ...]]]] = {
 }
 
 # Sensitivity sweep, outside what the text allows: the far-field attraction |F_a| (= b1 with the printed far
-# field; with snap_to_destination the near field inside dth1 = 30 km < one UFV step is never used).
+# field; with the snap onto the destination the near field inside dth1 = 30 km < one UFV step is never used).
 SWEEP_FAR = (30, 33, 36, 39, 42, 45, 60, 90, 120, 150, 180, 210)
 SWEEP_REST = {"fail": ("esc+t50", "noesc+t50"), "start": ("r100o", "r150i", "r150o"), "detect": ("point",)}
 
