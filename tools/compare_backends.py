@@ -169,13 +169,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jsbsim-set", dest="jsbsim_overrides", action="append", default=[])
     ap.add_argument("--tag", default="default", help="label of this comparison in the output file name")
     ap.add_argument("--out", default="runs/compare")
+    ap.add_argument("--no-mission-check", action="store_true",
+                    help="load a trained policy whose mission hash differs (e.g. a field since dropped)")
     args = ap.parse_args(argv)
     base = mission_mod.load(args.mission, tuple(args.overrides))
     flown = mission_mod.load(args.mission, tuple(args.overrides + args.jsbsim_overrides))
     seed = base.seed if args.seed is None else args.seed
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
 
-    policy = make_policy(args.policy, base)  # a trained policy is checked against the mission it learnt
+    if args.no_mission_check:
+        from aerosurv_fdm.learn.policy import load_policy
+
+        policy = load_policy(Path(args.policy), base, strict=False)
+    else:
+        policy = make_policy(args.policy, base)  # a trained policy is checked against the mission it learnt
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
     kin = {"kinematic": kinematic_outcomes(base, policy, episodes, seed),
            "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}
