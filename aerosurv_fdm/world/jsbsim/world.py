@@ -48,7 +48,7 @@ from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
 from aerosurv_fdm.mission import MissionError
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth
-from aerosurv_fdm.world.episodes import searcher_start
+from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
 
@@ -98,10 +98,7 @@ class JsbsimWorld:
 
     def reset(self, episodes: Episodes) -> Truth:
         """Build and trim B x n aircraft at the start layout; the UFVs at their rim entries."""
-        b, r = len(episodes), self.radius_km
-        entry = r * np.stack([np.cos(episodes.entry_angle), np.sin(episodes.entry_angle)], axis=1)
-        dest = r * np.stack([np.cos(episodes.dest_angle), np.sin(episodes.dest_angle)], axis=1)
-        to_dest = dest - entry
+        b = len(episodes)
         n = len(self.start_heading)
         back_km = self.tas_ms * self.wind_ramp_s / 1000.0
         h = self.start_heading
@@ -118,18 +115,8 @@ class JsbsimWorld:
             self.fdms.append(row)
             self.pilots.append([self._autopilot(f) for f in row])
         self.time_s = 0.0
-        self.truth = Truth(
-            searcher_xy=np.zeros((b, n, 2)),
-            searcher_heading=np.zeros((b, n)),
-            ufv_xy=entry.copy(),
-            ufv_heading=np.arctan2(to_dest[:, 1], to_dest[:, 0]),
-            dest_xy=dest,
-            entry_xy=entry,
-            t=np.zeros(b, dtype=np.int64),
-            outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
-            radius_km=r,
-        )
-        self._sense()
+        self.truth = initial_truth(episodes, self.start_xy, self.start_heading, self.radius_km)
+        self._sense()  # the searchers where their aircraft really are
         self._ramp_wind()
         self._open_step()
         return self.truth
