@@ -16,10 +16,23 @@ from aerosurv_fdm.world.base import Outcome  # noqa: E402
 SEARCHER_COLOURS = ("tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
 
 
-def draw_trajectory(ax: plt.Axes, tr: Trajectory, detect_km: float, title: str = "") -> None:
-    """Area circle, searcher tracks with detection circles at the end, UFV track, entry and destination."""
-    r = tr.radius_km
+def draw_area(ax: plt.Axes, radius_km: float, entry_xy: np.ndarray, dest_xy: np.ndarray) -> None:
+    """The surveillance circle, the UFV's entry and destination, and the plane's axes."""
+    r = radius_km
     ax.add_patch(plt.Circle((0, 0), r, fill=False, color="tab:pink", lw=1.5))
+    ax.plot(*entry_xy, "ks", ms=6, label="entry")
+    ax.plot(*dest_xy, "k*", ms=10, label="destination")
+    ax.set_xlim(-1.15 * r, 1.15 * r)
+    ax.set_ylim(-1.15 * r, 1.15 * r)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (km, east)")
+    ax.set_ylabel("y (km, north)")
+    ax.grid(alpha=0.3)
+
+
+def draw_trajectory(ax: plt.Axes, tr: Trajectory, detect_km: float, title: str = "") -> None:
+    """Area, searcher tracks with detection circles at the end, UFV track."""
+    draw_area(ax, tr.radius_km, tr.entry_xy, tr.dest_xy)
     for i in range(tr.searcher_xy.shape[1]):
         c = SEARCHER_COLOURS[i % len(SEARCHER_COLOURS)]
         path = tr.searcher_xy[:, i]
@@ -31,15 +44,7 @@ def draw_trajectory(ax: plt.Axes, tr: Trajectory, detect_km: float, title: str =
                         arrowprops={"arrowstyle": "->", "color": c})
     u = tr.ufv_xy
     ax.plot(u[:, 0], u[:, 1], "-^", color="tab:red", ms=3, lw=1.5, label="UFV")
-    ax.plot(*tr.entry_xy, "ks", ms=6, label="entry")
-    ax.plot(*tr.dest_xy, "k*", ms=10, label="destination")
-    ax.set_xlim(-1.15 * r, 1.15 * r)
-    ax.set_ylim(-1.15 * r, 1.15 * r)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (km, east)")
-    ax.set_ylabel("y (km, north)")
     ax.set_title(title or f"{Outcome(tr.outcome).name.lower()} after {len(u) - 1} steps", fontsize=10)
-    ax.grid(alpha=0.3)
 
 
 def plot_trajectories(trajectories: list[Trajectory], detect_km: float, out_dir: Path, prefix: str) -> list[Path]:

@@ -95,11 +95,10 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarr
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from aerosurv_fdm.plots import SEARCHER_COLOURS
+    from aerosurv_fdm.plots import SEARCHER_COLOURS, draw_area
 
-    r = kin.radius_km
     fig, ax = plt.subplots(figsize=(7, 7))
-    ax.add_patch(plt.Circle((0, 0), r, fill=False, color="tab:pink", lw=1.5))
+    draw_area(ax, kin.radius_km, kin.entry_xy, kin.dest_xy)
     for i, track in enumerate(rows):
         c = SEARCHER_COLOURS[i % len(SEARCHER_COLOURS)]
         k = kin.searcher_xy[:, i]
@@ -112,16 +111,8 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarr
             label="UFV kinematic")
     u = np.array(ufv)
     ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.plot(*kin.entry_xy, "ks", ms=6, label="entry")
-    ax.plot(*kin.dest_xy, "k*", ms=10, label="destination")
-    ax.set_xlim(-1.15 * r, 1.15 * r)
-    ax.set_ylim(-1.15 * r, 1.15 * r)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (km, east)")
-    ax.set_ylabel("y (km, north)")
     ax.set_title(f"JSBSim: {Outcome(outcome).name.lower()} after {len(u) - 1} steps; kinematic: "
                  f"{Outcome(kin.outcome).name.lower()} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
-    ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=6)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
