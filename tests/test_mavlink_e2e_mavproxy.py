@@ -31,6 +31,18 @@ def _mavproxy() -> list[str]:
     return [sys.executable, MAVPROXY]
 
 
+def _start_mavproxy(tmp_path: Path, *args: str) -> subprocess.Popen:
+    """MAVProxy with its console on pipes (driven by `Console`), its state files in tmp_path."""
+    return subprocess.Popen([*_mavproxy(), *args, f"--state-basedir={tmp_path}"], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
+
+
+def _start_fly(*args: str, stderr: int = subprocess.DEVNULL) -> subprocess.Popen:
+    """`aerosurv fly quickstart --policy random --quiet ARGS...` in its own process."""
+    return subprocess.Popen([sys.executable, "-m", "aerosurv_fdm.cli", "fly", "quickstart", "--policy", "random",
+                             "--quiet", *args], stdout=subprocess.DEVNULL, stderr=stderr, text=True)
+
+
 def _free_udp_port(count: int = 1) -> int | tuple[int, ...]:
     """Ports free right now; held together while choosing, so two calls cannot return the same one."""
     socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
@@ -91,44 +103,10 @@ def _stop(proc: subprocess.Popen) -> None:
 def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
     gcs_port, out_port = _free_udp_port(2)
     observer = link.open_link(f"udpin:127.0.0.1:{out_port}")
-    fly = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "aerosurv_fdm.cli",
-            "fly",
-            "quickstart",
-            "--policy",
-            "random",
-            "--backend",
-            backend,
-            "--gcs",
-            f"udpout:127.0.0.1:{gcs_port}",
-            "--speed",
-            "120",
-            "--episodes",
-            "50",
-            "--quiet",
-            "--tlog",
-            str(tmp_path / "fly.tlog"),
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    mavproxy = subprocess.Popen(
-        [
-            *_mavproxy(),
-            f"--master=udpin:127.0.0.1:{gcs_port}",
-            f"--out=udpout:127.0.0.1:{out_port}",
-            f"--state-basedir={tmp_path}",
-        ],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        cwd=tmp_path,
-    )
+    fly = _start_fly("--backend", backend, "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--speed", "120",
+                     "--episodes", "50", "--tlog", str(tmp_path / "fly.tlog"), stderr=subprocess.PIPE)
+    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}",
+                               f"--out=udpout:127.0.0.1:{out_port}")
     try:
         console = Console(mavproxy)
         for sysid in (1, 2, 3, 10):

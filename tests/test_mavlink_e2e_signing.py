@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _mavproxy, _stop
+from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _start_fly, _start_mavproxy, _stop
 
 from aerosurv_fdm.mavlink.signing import generate
 
@@ -16,36 +15,10 @@ def _run(
     tmp_path: Path, key: Path, passphrase: str | None
 ) -> tuple[Console, subprocess.Popen, subprocess.Popen]:
     port = _free_udp_port()
-    fly = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "aerosurv_fdm.cli",
-            "fly",
-            "quickstart",
-            "--policy",
-            "random",
-            "--backend",
-            "kinematic",
-            "--gcs",
-            f"udpout:127.0.0.1:{port}",
-            "--speed",
-            "60",
-            "--episodes",
-            "50",
-            "--quiet",
-            "--signing-key",
-            str(key),
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    cmd = [*_mavproxy(), f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"]
-    if passphrase:
-        cmd.append(f"--cmd=signing key {passphrase}")
-    mavproxy = subprocess.Popen(
-        cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path
-    )
+    fly = _start_fly("--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
+                     "--episodes", "50", "--signing-key", str(key))
+    keyed = [f"--cmd=signing key {passphrase}"] if passphrase else []
+    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}", *keyed)
     return Console(mavproxy), mavproxy, fly
 
 

@@ -100,18 +100,11 @@ def test_writer_reader_round_trip(tmp_path):
 
 
 def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
-    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _mavproxy, _stop
+    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _start_mavproxy, _stop
 
     path, _ = flown
     port = _free_udp_port()
-    mavproxy = subprocess.Popen(
-        [*_mavproxy(), f"--master=udpin:127.0.0.1:{port}", f"--state-basedir={tmp_path}"],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        cwd=tmp_path,
-    )
+    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}")
     try:
         console = Console(mavproxy)
         console.expect(r"Waiting for heartbeat", timeout=30)
