@@ -164,7 +164,7 @@ def test_arc_turn_endpoint_matches_geometry(make_mission):
     r = p[physics.TURN_RADIUS]
     assert r == pytest.approx(83.333**2 / (9.80665 * math.tan(math.radians(30))) / 1000, rel=1e-4)
     path = np.empty((4, 2))
-    x, y, h = physics._move_searcher(0.0, 0.0, 0.0, math.pi / 2, p, path)
+    x, y, h = physics.move_searcher(0.0, 0.0, 0.0, math.pi / 2, p, path)
     # quarter circle to (r, r), then north for the remaining 30 - r*pi/2 km
     assert (x, y) == pytest.approx((r, r + 30.0 - r * math.pi / 2))
     assert h == pytest.approx(math.pi / 2)

@@ -97,7 +97,7 @@ def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episo
 
 def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str) -> dict[float, np.ndarray]:
     """|JSBSim end - kinematic end| (km) per action; the kinematic searcher re-anchored at each decision."""
-    move = physics._move_searcher  # the kinematic world's own searcher move (instant or arc)
+    move = physics.move_searcher  # the kinematic world's own searcher move (instant or arc)
     m = mission_mod.loads(mission_mod.dumps(mission), overrides=(f"searchers.turn={turn}",))
     p = physics.pack(m)
     deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))

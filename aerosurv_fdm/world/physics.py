@@ -129,7 +129,7 @@ def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: fl
 
 
 @numba.njit(cache=True)
-def _move_searcher(x: float, y: float, h: float, delta: float, p: np.ndarray, path: np.ndarray) -> tuple:
+def move_searcher(x: float, y: float, h: float, delta: float, p: np.ndarray, path: np.ndarray) -> tuple:
     """One decision step of one searcher; `path` (4, 2) receives the polyline it flew.
 
     Instant turn: the paper's model. Arc: fly straight for the roll-in delay, turn on a circle
@@ -188,7 +188,7 @@ def step(
             continue
         ux, uy = uxy[b, 0], uxy[b, 1]
         for i in range(n):
-            sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = _move_searcher(
+            sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = move_searcher(
                 sxy[b, i, 0], sxy[b, i, 1], sh[b, i], deltas[actions[b, i]], p, path[i]
             )
         t[b] += 1
