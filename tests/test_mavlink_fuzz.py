@@ -19,9 +19,8 @@ from test_mavlink_support import (
 
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.pilot import Pilot
+from aerosurv_fdm.mavlink.session import make_pilot
 from aerosurv_fdm.policies.baselines import PursuitPolicy
-from aerosurv_fdm.sentinel import Sentinel
 
 KEY = os.urandom(32)
 N_FRAMES = 100_000
@@ -156,17 +155,7 @@ def test_pilot_survives_fuzz_and_sends_nothing_for_it():
     mission, fleet, _ = make_fleet()
     pilot_end, feed = link.memory_pair()
     frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
-    pilot = Pilot(
-        mission.mavlink,
-        PursuitPolicy(mission),
-        Sentinel.for_mission(mission),
-        frame,
-        mission.actions.deltas_deg,
-        mission.dt_h * 3600,
-        3,
-        pilot_end,
-        np.random.default_rng(0),
-    )
+    pilot = make_pilot(mission, PursuitPolicy(mission), pilot_end, 0, None, frame)
     gen = np.random.default_rng(9)
     codec = link.Codec(1, 1)
     seeds = [

@@ -4,31 +4,18 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.pilot import Pilot
+from aerosurv_fdm.mavlink.session import make_pilot
 from aerosurv_fdm.policies.baselines import PursuitPolicy
-from aerosurv_fdm.sentinel import Sentinel
 
 
 def _pilot(retries: int = 2):
     mission = mission_mod.loads("", "<test>", (f"mavlink.retries={retries}", "mavlink.ack_timeout_s=0.05"))
     ours, theirs = link.memory_pair()
     frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
-    pilot = Pilot(
-        mission.mavlink,
-        PursuitPolicy(mission),
-        Sentinel.for_mission(mission),
-        frame,
-        mission.actions.deltas_deg,
-        mission.dt_h * 3600,
-        3,
-        ours,
-        np.random.default_rng(0),
-    )
+    pilot = make_pilot(mission, PursuitPolicy(mission), ours, 0, None, frame)
     return pilot, theirs
 
 
