@@ -129,6 +129,32 @@ def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: fl
 
 
 @numba.njit(cache=True)
+def _closest_to_still_ufv(path: np.ndarray, ux: float, uy: float, swept: bool) -> float:
+    """How close any searcher came to the UFV at (ux, uy) while the searchers flew their legs `path` (n, 4, 2)."""
+    best = math.inf
+    for i in range(path.shape[0]):
+        if swept:
+            for k in range(3):
+                best = min(best, _point_segment(ux, uy, path[i, k, 0], path[i, k, 1], path[i, k + 1, 0],
+                                                path[i, k + 1, 1]))
+        else:
+            best = min(best, math.hypot(path[i, 3, 0] - ux, path[i, 3, 1] - uy))
+    return best
+
+
+@numba.njit(cache=True)
+def _closest_to_still_searchers(sxy: np.ndarray, ux: float, uy: float, nx: float, ny: float, swept: bool) -> float:
+    """How close the UFV, flying (ux, uy) -> (nx, ny), came to any searcher waiting at sxy (n, 2)."""
+    best = math.inf
+    for i in range(sxy.shape[0]):
+        if swept:
+            best = min(best, _point_segment(sxy[i, 0], sxy[i, 1], ux, uy, nx, ny))
+        else:
+            best = min(best, math.hypot(sxy[i, 0] - nx, sxy[i, 1] - ny))
+    return best
+
+
+@numba.njit(cache=True)
 def move_searcher(x: float, y: float, h: float, delta: float, p: np.ndarray, path: np.ndarray) -> tuple:
     """One decision step of one searcher; `path` (4, 2) receives the polyline it flew.
 
@@ -192,19 +218,7 @@ def step(
                 sxy[b, i, 0], sxy[b, i, 1], sh[b, i], deltas[actions[b, i]], p, path[i]
             )
         t[b] += 1
-        seen = False
-        if p[CHECK_AFTER_SEARCHERS] > 0.0:
-            for i in range(n):
-                if swept:
-                    dist = detect + 1.0
-                    for k in range(3):
-                        dist = min(dist, _point_segment(ux, uy, path[i, k, 0], path[i, k, 1],
-                                                        path[i, k + 1, 0], path[i, k + 1, 1]))
-                else:
-                    dist = math.hypot(sxy[b, i, 0] - ux, sxy[b, i, 1] - uy)
-                if dist <= detect:
-                    seen = True
-        if seen:
+        if p[CHECK_AFTER_SEARCHERS] > 0.0 and _closest_to_still_ufv(path, ux, uy, swept) <= detect:
             outcome[b] = SUCCESS
             continue
         dx, dy = dest[b, 0], dest[b, 1]
@@ -221,14 +235,7 @@ def step(
             nx = ux + p[UFV_STEP] * math.cos(uh[b])
             ny = uy + p[UFV_STEP] * math.sin(uh[b])
         uxy[b, 0], uxy[b, 1] = nx, ny
-        for i in range(n):
-            if swept:
-                dist = _point_segment(sxy[b, i, 0], sxy[b, i, 1], ux, uy, nx, ny)
-            else:
-                dist = math.hypot(sxy[b, i, 0] - nx, sxy[b, i, 1] - ny)
-            if dist <= detect:
-                seen = True
-        if seen:
+        if _closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept) <= detect:
             outcome[b] = SUCCESS
         elif arrived and p[FAIL_REACHED] > 0.0:
             outcome[b] = REACHED
