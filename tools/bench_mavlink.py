@@ -24,7 +24,7 @@ from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.policies.resolve import make_policy
 
 
-def overhead(mission, backend: str, episodes: int) -> dict:
+def overhead(mission: mission_mod.Mission, backend: str, episodes: int) -> dict:
     policy = "intercept"
     for guidance in ("direct", "mavlink"):  # warm-up
         fly(mission, make_policy(policy, mission), FlyOptions(guidance=guidance), 1, seed=99, backend=backend)
@@ -49,7 +49,7 @@ def overhead(mission, backend: str, episodes: int) -> dict:
     }
 
 
-def equivalence(mission, episodes: int) -> dict:
+def equivalence(mission: mission_mod.Mission, episodes: int) -> dict:
     """Per baseline: episodes whose outcome or length differ between guidance modes; end-position spread."""
     out = {}
     for policy in ("intercept", "pursuit", "random"):
@@ -76,7 +76,7 @@ def equivalence(mission, episodes: int) -> dict:
     return out
 
 
-def gcs_bytes(mission, window_s: float) -> dict:
+def gcs_bytes(mission: mission_mod.Mission, window_s: float) -> dict:
     observer = link.open_link("udpin:127.0.0.1:0")
     counts = {"bytes": 0, "frames": 0}
     stop = threading.Event()

@@ -16,7 +16,7 @@ from aerosurv_fdm.mission import LearnerConfig
 
 
 @nb.njit(cache=True)
-def probabilities(weights, temperature, out) -> None:
+def probabilities(weights: np.ndarray, temperature: float, out: np.ndarray) -> None:
     """p_a = exp((W_a - max W) / T) / sum_b exp((W_b - max W) / T), written into `out`."""
     top = weights.max()
     total = 0.0
@@ -28,13 +28,13 @@ def probabilities(weights, temperature, out) -> None:
 
 
 @nb.njit(cache=True)
-def greedy(weights) -> int:
+def greedy(weights: np.ndarray) -> int:
     """Index of the largest weight (the lowest index on ties)."""
     return int(np.argmax(weights))
 
 
 @nb.njit(cache=True)
-def select(weights, temperature, u, scratch) -> int:
+def select(weights: np.ndarray, temperature: float, u: float, scratch: np.ndarray) -> int:
     """Draw an action by inverse CDF with the uniform number u in [0, 1); T <= 0 means greedy."""
     if temperature <= 0.0:
         return greedy(weights)

@@ -19,25 +19,30 @@ from aerosurv_fdm.world import physics
 
 
 @nb.njit(cache=True)
-def _grown(buf, need):
+def _grown(buf: np.ndarray, need: int) -> np.ndarray:
     out = np.empty(max(need, 2 * buf.shape[0]), buf.dtype)
     out[: buf.shape[0]] = buf
     return out
 
 
 @nb.njit(cache=True)
-def train_chunk(w, e_sum, e_cnt,
-                sxy, sh, uxy, uh, dest, t, outcome,
-                deltas, params, scale, reward_r, diameter,
-                temps, uniforms, k_inputs, centres, r_cut, sigma, box, eta, gamma,
-                idx_a, d2_a, idx_b, d2_b, diffs, log_s, log_a, log_step):
+def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
+                sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray, dest: np.ndarray, t: np.ndarray,
+                outcome: np.ndarray,
+                deltas: np.ndarray, params: np.ndarray, scale: float, reward_r: float, diameter: float,
+                temps: np.ndarray, uniforms: np.ndarray, k_inputs: int, centres: int, r_cut: float, sigma: float,
+                box: int, eta: float, gamma: float,
+                idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
+                log_s: np.ndarray, log_a: np.ndarray, log_step: np.ndarray,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Run, and learn from, every episode of a chunk; world arrays (B, ...) advance in place.
 
     Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
 
     uniforms (B, t_cap, n): one number per decision, t_cap at least the world's step limit;
-    temps (B,): Boltzmann temperature per episode.
+    temps (B,): Boltzmann temperature per episode. w, e_sum, e_cnt: the Tables arrays; world arrays as
+    physics.step; idx_a..diffs as RbfGrid.scratch; log_s (L, k) float64, log_a (L,) int64, log_step (L,).
     """
     n = sxy.shape[1]
     t_cap = uniforms.shape[1]

@@ -18,8 +18,10 @@ from aerosurv_fdm.mission import Mission
 
 
 @nb.njit(cache=True)
-def _act(w, states, uniforms, temperature, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi,
-         out) -> None:
+def _act(w: np.ndarray, states: np.ndarray, uniforms: np.ndarray, temperature: float, centres: int, r_cut: float,
+         sigma: float, idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
+         idx: np.ndarray, phi: np.ndarray, out: np.ndarray) -> None:
+    # states float64 (M, k), uniforms (M,), out int64 (M,); the buffers as `neighbours`
     wv = np.empty(w.shape[1])
     pbuf = np.empty(w.shape[1])
     for m in range(states.shape[0]):

@@ -7,20 +7,26 @@ roughly halves the gather time. numba has no prefetch of its own, hence this LLV
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+if TYPE_CHECKING:
+    from numba.core.typing.templates import Signature
+
 AHEAD = 64  # neighbours between a row's prefetch and its use (measured: 32 too few, 512 too many)
 
 
 @intrinsic
-def prefetch_row(typingctx, array, row):  # noqa: ANN001, ARG001 - numba intrinsic signature
+def prefetch_row(typingctx, array, row) -> tuple[Signature, Callable[..., ir.Constant]]:  # noqa: ANN001, ARG001 - numba intrinsic signature
     """Hint the cache to fetch array[row, 0] (2-D C array); no effect on results."""
     sig = types.void(array, row)
 
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ARG001
+    def codegen(context, builder, signature, args) -> ir.Constant:  # noqa: ANN001, ARG001
         aryty = signature.args[0]
         ary = context.make_array(aryty)(context, builder, args[0])
         zero = context.get_constant(types.intp, 0)

@@ -80,14 +80,15 @@ class Tables:
 
 
 @nb.njit(cache=True)
-def expected(e_sum, e_cnt, cell) -> float:
+def expected(e_sum: np.ndarray, e_cnt: np.ndarray, cell: int) -> float:
     """E(s) of a cell: mean reward so far, 0 for a cell never seen."""
     c = e_cnt[cell]
     return e_sum[cell] / c if c > 0 else 0.0
 
 
 @nb.njit(cache=True)
-def apply_step(w, idx, phi, start, count, action, step) -> None:
+def apply_step(w: np.ndarray, idx: np.ndarray, phi: np.ndarray, start: int, count: int, action: int,
+               step: float) -> None:
     """w_k^a += step * phi_k over one state's listed units (step = eta * delta)."""
     end = start + count
     for p in range(start, end):
@@ -98,8 +99,9 @@ def apply_step(w, idx, phi, start, count, action, step) -> None:
 
 
 @nb.njit(cache=True)
-def update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rewards,
-                   gamma, eta, steps) -> None:
+def update_episode(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray, tau: int, actions: np.ndarray,
+                   cells: np.ndarray, starts: np.ndarray, counts: np.ndarray, idx: np.ndarray, phi: np.ndarray,
+                   rewards: np.ndarray, gamma: float, eta: float, steps: np.ndarray) -> None:
     """Apply Eq. 2 for decisions t = 1..tau of every searcher (arrays (t, i), 0-based t), then E.
 
     The last action gets weight gamma^0 = 1; rewards[i] is searcher i's R of Eq. 1. The update order
@@ -128,8 +130,13 @@ def update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, ph
 
 
 @nb.njit(cache=True)
-def replay(w, log_s, log_a, log_step, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi):
-    """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit."""
+def replay(w: np.ndarray, log_s: np.ndarray, log_a: np.ndarray, log_step: np.ndarray, centres: int, r_cut: float,
+           sigma: float, idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
+           idx: np.ndarray, phi: np.ndarray) -> None:
+    """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit.
+
+    log_s (M, k), log_a (M,), log_step (M,) as UpdateLog.arrays; the rest as `neighbours`.
+    """
     for m in range(log_s.shape[0]):
         cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
         apply_step(w, idx, phi, 0, cnt, log_a[m], log_step[m])

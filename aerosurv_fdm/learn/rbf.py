@@ -111,8 +111,12 @@ def _fitting_centres(grid: RbfGrid, budget: int) -> int:
 
 
 @nb.njit(inline="always")
-def _expand(src_i, src_d, n, dst_i, dst_d, diffs, m, lo, centres, r2) -> int:
-    """One input of the breadth-first walk: every kept prefix times the m candidate centres, compacted."""
+def _expand(src_i: np.ndarray, src_d: np.ndarray, n: int, dst_i: np.ndarray, dst_d: np.ndarray, diffs: np.ndarray,
+            m: int, lo: int, centres: int, r2: float) -> int:
+    """One input of the breadth-first walk: every kept prefix times the m candidate centres, compacted.
+
+    src_i/dst_i int64 unit-index prefixes, src_d/dst_d float64 squared distances, diffs float64 (m,).
+    """
     count = 0
     for p in range(n):
         base = src_i[p] * centres + lo
@@ -126,11 +130,14 @@ def _expand(src_i, src_d, n, dst_i, dst_d, diffs, m, lo, centres, r2) -> int:
 
 
 @nb.njit(cache=True)
-def neighbours(s, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, at) -> int:
+def neighbours(s: np.ndarray, centres: int, r_cut: float, sigma: float, idx_a: np.ndarray, d2_a: np.ndarray,
+               idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray, idx_out: np.ndarray, phi_out: np.ndarray,
+               at: int) -> int:
     """Write the units with ||s - mu_k|| <= r_cut (index, phi) into idx_out/phi_out from `at`; return count.
 
     Exact: the squared distance only grows input by input, so pruning a prefix loses nothing. The
     (a, b) buffers alternate as source and destination; `diffs` holds one input's squared offsets.
+    s float64 (k,); idx_* int64 and d2_*, phi_out float64 of at least `box` (from `at`), as RbfGrid.scratch.
     """
     r2 = r_cut * r_cut
     lo_off = r_cut * centres + 0.5
@@ -168,7 +175,7 @@ _INV_FACT = tuple(1.0 / math.factorial(k) for k in range(15, -1, -1))
 
 
 @nb.njit(inline="always", fastmath={"contract"})
-def _exp_neg(x):
+def _exp_neg(x: float) -> float:
     """exp(-x) for 0 <= x <= 12: exp(-x / 16) by a degree-15 Taylor polynomial, squared four times.
 
     Why: only multiplies and adds, so the compiler vectorises the kernel loop; libm's exp does not
@@ -185,7 +192,7 @@ def _exp_neg(x):
 
 
 @nb.njit(cache=True)
-def cell_index(s, centres) -> int:
+def cell_index(s: np.ndarray, centres: int) -> int:
     """Index of the nearest-centre cell of `s` (= the unit whose centre is nearest)."""
     k = 0
     for dim in range(s.shape[0]):
@@ -196,8 +203,8 @@ def cell_index(s, centres) -> int:
 
 
 @nb.njit(cache=True)
-def cells_of(states, centres) -> np.ndarray:
-    """cell_index of every row of states (M, k)."""
+def cells_of(states: np.ndarray, centres: int) -> np.ndarray:
+    """cell_index of every row of states (M, k): int64 (M,)."""
     out = np.empty(states.shape[0], np.int64)
     for m in range(states.shape[0]):
         out[m] = cell_index(states[m], centres)
@@ -205,8 +212,10 @@ def cells_of(states, centres) -> np.ndarray:
 
 
 @nb.njit(cache=True)
-def action_weights(w, idx, phi, start, count, out) -> None:
+def action_weights(w: np.ndarray, idx: np.ndarray, phi: np.ndarray, start: int, count: int, out: np.ndarray) -> None:
     """out[a] = sum over the listed units of w[k, a] * phi_k (Eq. 3), accumulated in float64 in list order.
+
+    w float32 (K, N); idx int64 / phi float64 lists, entries start..start+count-1; out float64 (N,).
 
     The paper's five actions get scalar accumulators (kept in registers; through `out` every term would
     be a store and a reload, ~25 % slower); the sums are the same either way.
@@ -237,7 +246,9 @@ def action_weights(w, idx, phi, start, count, out) -> None:
 
 
 @nb.njit(cache=True)
-def _median_phi2(states, centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out) -> float:
+def _median_phi2(states: np.ndarray, centres: int, r_cut: float, sigma: float, idx_a: np.ndarray, d2_a: np.ndarray,
+                 idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray, idx_out: np.ndarray,
+                 phi_out: np.ndarray) -> float:
     sums = np.empty(states.shape[0])
     for i in range(states.shape[0]):
         n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, 0)

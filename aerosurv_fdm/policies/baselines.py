@@ -84,8 +84,8 @@ class InterceptPolicy:
         return closest_action(aim, self.deltas)
 
 
-def intercept_time(px, py, vx, vy, v_s: float, r: float) -> np.ndarray:
-    """Smallest non-negative root of |p + v tau| = v_s tau + r (NaN where none exists)."""
+def intercept_time(px: np.ndarray, py: np.ndarray, vx: np.ndarray, vy: np.ndarray, v_s: float, r: float) -> np.ndarray:
+    """Smallest non-negative root of |p + v tau| = v_s tau + r (NaN where none exists); float arrays, broadcast."""
     a = vx * vx + vy * vy - v_s * v_s
     b = 2.0 * (px * vx + py * vy - v_s * r)
     c = px * px + py * py - r * r
