@@ -19,6 +19,14 @@ def _pilot(retries: int = 2):
     return pilot, theirs
 
 
+def _ack(command, result: int) -> bytes:
+    """The vehicle's COMMAND_ACK of one of the pilot's commands (pilot = sysid 246, compid 191)."""
+    return link.Codec(command.target_system, 1).encode(
+        "COMMAND_ACK", command=command.command, result=result, progress=0, result_param2=0,
+        target_system=246, target_component=191,
+    )
+
+
 def _heartbeats(theirs, mode: int = 15) -> None:
     for s in (1, 2, 3):
         theirs.send(
@@ -117,17 +125,7 @@ def test_unsupported_command_int_falls_back_to_command_long():
     _burst(theirs, 360_000)
     pilot.poll()
     first = _commands(theirs)[0]
-    theirs.send(
-        link.Codec(first.target_system, 1).encode(
-            "COMMAND_ACK",
-            command=first.command,
-            result=link.RESULT_UNSUPPORTED,
-            progress=0,
-            result_param2=0,
-            target_system=246,
-            target_component=191,
-        )
-    )
+    theirs.send(_ack(first, link.RESULT_UNSUPPORTED))
     pilot.poll()
     again = [c for c in _commands(theirs) if c.target_system == first.target_system]
     assert again and again[0].get_type() == "COMMAND_LONG" and again[0].param2 == first.param2
@@ -143,16 +141,6 @@ def test_switches_to_guided_before_sending_the_course():
     first = _commands(theirs)
     assert [c.command for c in first] == [link.CMD_DO_SET_MODE] * 3  # no heading before GUIDED is ACKed
     for c in first:
-        theirs.send(
-            link.Codec(c.target_system, 1).encode(
-                "COMMAND_ACK",
-                command=c.command,
-                result=link.RESULT_ACCEPTED,
-                progress=0,
-                result_param2=0,
-                target_system=246,
-                target_component=191,
-            )
-        )
+        theirs.send(_ack(c, link.RESULT_ACCEPTED))
     pilot.poll()
     assert [c.command for c in _commands(theirs)] == [link.CMD_GUIDED_CHANGE_HEADING] * 3
