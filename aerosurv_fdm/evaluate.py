@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -16,6 +17,7 @@ from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.progress import Progress
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
+from aerosurv_fdm.world.episodes import decision_uniforms
 
 
 @dataclass
@@ -69,29 +71,48 @@ def _trajectories(history: list, truth: Truth, k: int) -> list[Trajectory]:
     return out
 
 
+class StepHook(Protocol):
+    """Called after `reset` (actions None) and after every step of a batch: logging, flight records."""
+
+    def __call__(self, lo: int, world: World, truth: Truth, actions: np.ndarray | None) -> None: ...
+
+
 def evaluate(
     make_world: Callable[[], World],
     policy: Policy,
     sentinel: Sentinel,
     episodes: Episodes,
-    rng: np.random.Generator,
+    seed: int,
     batch: int = 100_000,
     record: int = 0,
     progress: Progress | None = None,
+    on_step: StepHook | None = None,
 ) -> EvalResult:
-    """Fly every episode to its end, `batch` at a time; keep the first `record` trajectories."""
+    """Fly every episode to its end, `batch` at a time; keep the first `record` trajectories.
+
+    The policy's random numbers come from (seed, episode index, step, searcher), so the outcome of
+    an episode does not depend on `batch` or on which other episodes run beside it. `on_step`
+    receives the offset `lo` of the batch in `episodes`, the world, its truth and the actions taken.
+    """
     start = time.perf_counter()
     outcomes = np.empty(len(episodes), dtype=np.int8)
     steps = np.empty(len(episodes), dtype=np.int64)
     trajectories: list[Trajectory] = []
     for lo in range(0, len(episodes), batch):
         world = make_world()
-        truth = world.reset(episodes.take(slice(lo, lo + batch)))
+        chunk = episodes.take(slice(lo, lo + batch))
+        truth = world.reset(chunk)
+        if on_step:
+            on_step(lo, world, truth, None)
         keep = max(0, min(record - lo, len(truth.t)))
         history: list = []
         _record(history, truth, keep)
+        n = truth.searcher_heading.shape[1]
         while truth.running.any():
-            truth = world.step(policy.act(sentinel.observe(truth), rng))
+            actions = policy.act(sentinel.observe(truth), decision_uniforms(seed, chunk.index, truth.t, n))
+            truth = world.step(actions)
+            if on_step:
+                on_step(lo, world, truth, actions)
             _record(history, truth, keep)
             if progress:
                 progress.update(lo + int((~truth.running).sum()))

@@ -51,8 +51,8 @@ def _states(d_km: float, theta: float, phi: float) -> np.ndarray:
 
 def test_pursuit_turns_toward_the_ufv(make_mission):
     pol = PursuitPolicy(make_mission())
-    assert (pol.act(_states(300, math.radians(85), 0.0), np.random.default_rng()) == 4).all()
-    assert (pol.act(_states(300, math.radians(-50), 0.0), np.random.default_rng()) == 1).all()
+    assert (pol.act(_states(300, math.radians(85), 0.0), np.zeros((1, 3))) == 4).all()
+    assert (pol.act(_states(300, math.radians(-50), 0.0), np.zeros((1, 3))) == 1).all()
 
 
 def test_intercept_leads_a_crossing_target(make_mission):

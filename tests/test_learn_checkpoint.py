@@ -49,9 +49,10 @@ def test_round_trip_gives_identical_weights_and_actions(trained, tmp_path):
     for greedy in (False, True):
         live = trainer.policy(greedy=greedy)
         loaded = load_policy(run, mission, greedy=greedy)
-        a = loaded.act(states, np.random.default_rng(1))
+        u = np.random.default_rng(1).random(states.shape[:2])
+        a = loaded.act(states, u)
         assert a.shape == (400, 3) and a.dtype == np.int64
-        assert np.array_equal(a, live.act(states, np.random.default_rng(1)))
+        assert np.array_equal(a, live.act(states, u))
     assert np.abs(loaded.weights(states)).max() > 0
 
 

@@ -175,7 +175,7 @@ def _run(mission, seed: int, n: int, batch: int):
 
     eps = draw_episodes(rng(seed, "episodes"), n)
     return evaluate(lambda: KinematicWorld(mission), PursuitPolicy(mission), Sentinel.for_mission(mission), eps,
-                    rng(seed, "policy"), batch=batch)
+                    seed, batch=batch)
 
 
 def test_same_seed_same_episodes_other_seed_other(make_mission):
@@ -200,3 +200,33 @@ def test_any_number_of_searchers(make_mission):
         m = make_mission(f"searchers: {{count: {n}}}")
         res = _run(m, 1, 200, 200)
         assert len(res.outcomes) == 200 and (res.outcomes != Outcome.RUNNING).all()
+
+
+def test_decision_uniforms_depend_only_on_seed_episode_step_searcher():
+    from aerosurv_fdm.world.episodes import decision_uniforms
+
+    idx, t = np.arange(1000), np.full(1000, 3)
+    u = decision_uniforms(7, idx, t, 3)
+    assert u.shape == (1000, 3) and (u >= 0).all() and (u < 1).all()
+    # any subset, in any order, gets the same numbers
+    pick = np.array([999, 4, 500])
+    np.testing.assert_array_equal(decision_uniforms(7, idx[pick], t[pick], 3), u[pick])
+    # another seed, step or searcher count changes them; roughly uniform and uncorrelated
+    assert not np.allclose(decision_uniforms(8, idx, t, 3), u)
+    assert not np.allclose(decision_uniforms(7, idx, t + 1, 3), u)
+    counts = np.histogram(u, bins=10, range=(0, 1))[0]
+    assert counts.min() > 240 and counts.max() < 360
+    assert abs(np.corrcoef(u[:, 0], u[:, 1])[0, 1]) < 0.1
+
+
+def test_random_policy_batch_equals_one_at_a_time(make_mission):
+    from aerosurv_fdm.evaluate import evaluate
+    from aerosurv_fdm.policies.baselines import RandomPolicy
+
+    m = make_mission()
+    eps = draw_episodes(rng(5, "episodes"), 60)
+    run = [evaluate(lambda: KinematicWorld(m), RandomPolicy(m), Sentinel.for_mission(m), eps, 5, batch=b)
+           for b in (60, 7, 1)]
+    for other in run[1:]:
+        np.testing.assert_array_equal(run[0].outcomes, other.outcomes)
+        np.testing.assert_array_equal(run[0].steps, other.steps)

@@ -23,7 +23,7 @@ import numpy as np
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
@@ -56,15 +56,16 @@ def aircraft_rtf(rate_hz: float, ap_hz: float, hours: float, seed: int) -> float
 def episode_times(mission: mission_mod.Mission, n: int, seed: int) -> tuple[list[float], list[int]]:
     """Wall seconds and decision steps of n pursuit episodes (build + trim included), one at a time."""
     policy, sentinel = make_policy("pursuit", mission), Sentinel.for_mission(mission)
-    gen = rng(seed, "policy")
     episodes = draw_episodes(rng(seed, "episodes"), n)
     walls, steps = [], []
     for e in range(n):
         start = time.perf_counter()
         world = JsbsimWorld(mission)
-        truth = world.reset(episodes.take(slice(e, e + 1)))
+        one = episodes.take(slice(e, e + 1))
+        truth = world.reset(one)
         while truth.running.any():
-            truth = world.step(policy.act(sentinel.observe(truth), gen))
+            uniforms = decision_uniforms(seed, one.index, truth.t, truth.searcher_heading.shape[1])
+            truth = world.step(policy.act(sentinel.observe(truth), uniforms))
         walls.append(time.perf_counter() - start)
         steps.append(int(truth.t[0]))
     return walls, steps

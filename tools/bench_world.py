@@ -32,8 +32,8 @@ def main() -> None:
     report = {}
     for name, cls in BASELINES.items():
         policy = cls(m)
-        evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps.take(slice(0, 1000)), rng(1, "policy"))
-        res = evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps, rng(1, "policy"))
+        evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps.take(slice(0, 1000)), 1)
+        res = evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps, 1)
         report[name] = {"episodes_per_s": round(args.episodes / res.wall_s), "wall_s": round(res.wall_s, 3),
                         "success_rate": float(res.rates()["success_rate"])}
     aerosurv = Path(sys.executable).with_name("aerosurv")

@@ -90,7 +90,7 @@ def rates(mission: mission_mod.Mission, policy_name: str, episodes: int, seed: i
     """Outcome rates (%) of a baseline on `episodes` seeded episodes (same draw for every reading)."""
     eps = draw_episodes(rng(seed, "episodes"), episodes)
     res = evaluate(lambda: KinematicWorld(mission, radius_km), BASELINES[policy_name](mission),
-                   Sentinel.for_mission(mission), eps, rng(seed, "policy"))
+                   Sentinel.for_mission(mission), eps, seed)
     r = res.rates()
     return {k.removesuffix("_rate"): round(100.0 * v, 2) for k, v in r.items()} | {
         "steps": round(float(res.steps.mean()), 2)}

@@ -32,7 +32,7 @@ from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Outcome
-from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
 from aerosurv_fdm.world.kinematic import KinematicWorld
@@ -62,24 +62,25 @@ def paired_difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float
 def kinematic_outcomes(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
                        seed: int) -> np.ndarray:
     """Outcome per episode on the kinematic backend (the evaluation loop every command uses)."""
-    result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes,
-                      rng(seed, "policy"))
+    result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes, seed)
     return result.outcomes.astype(np.int64)
 
 
 def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
                    seed: int) -> tuple[np.ndarray, list[dict], float, float]:
     """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy), wall s, sim s."""
-    sentinel, gen = Sentinel.for_mission(mission), rng(seed, "policy")
+    sentinel = Sentinel.for_mission(mission)
     outcomes = np.empty(len(episodes), dtype=np.int64)
     decisions: list[dict] = []
     start, sim_s = time.perf_counter(), 0.0
     for e in range(len(episodes)):
         world = JsbsimWorld(mission)
         try:
-            truth = world.reset(episodes.take(slice(e, e + 1)))
+            one = episodes.take(slice(e, e + 1))
+            truth = world.reset(one)
             while truth.running.any():
-                actions = policy.act(sentinel.observe(truth), gen)
+                uniforms = decision_uniforms(seed, one.index, truth.t, truth.searcher_heading.shape[1])
+                actions = policy.act(sentinel.observe(truth), uniforms)
                 xy0, h0 = truth.searcher_xy[0].copy(), world.heading_cmd[0].copy()
                 truth = world.step(actions)
                 decisions.append({"xy0": xy0, "h0": h0, "a": actions[0].copy(),

@@ -118,7 +118,7 @@ def fig8(prefix: str, runs: dict[int, Path], seed: int, k: int, path: Path) -> d
         m = mission_mod.loads(mission_mod.dumps(m).replace(f"seed: {m.seed}\n", f"seed: {seed}\n", 1))
         policy = load_policy(runs[cond], m)
         res = evaluate(lambda m=m: KinematicWorld(m), policy, Sentinel.for_mission(m), episodes,
-                       rng(FIG8_SEED_OFFSET + seed, "policy"), record=k)
+                       FIG8_SEED_OFFSET + seed, record=k)
         flown[cond] = (res.trajectories, res.outcomes)
     ok1 = flown[1][1] == Outcome.SUCCESS
     ok2 = flown[2][1] == Outcome.SUCCESS

@@ -42,7 +42,7 @@ def main(args: argparse.Namespace) -> int:
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
     progress = Progress(args.episodes, f"evaluate {args.policy}", quiet=args.quiet)
     result = evaluate(partial(make_world, mission, args.backend), policy, Sentinel.for_mission(mission),
-                      episodes, rng(seed, "policy"), record=args.plot_episodes, progress=progress,
+                      episodes, seed, record=args.plot_episodes, progress=progress,
                       batch=100_000 if args.backend == "kinematic" else 1)
     progress.close()
     summary = {"mission": mission.name, "policy": args.policy, "backend": args.backend, "seed": seed,

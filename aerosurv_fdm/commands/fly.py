@@ -27,7 +27,7 @@ from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Episodes, Outcome
-from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
@@ -49,7 +49,7 @@ def fly_episode(mission: Mission, policy_spec: str, greedy: bool, episode: Episo
                 ) -> tuple[JsbsimWorld, list[list[dict]], list[np.ndarray]]:
     """One JSBSim episode: the world at its end, per-searcher sample rows, and the UFV per sample."""
     policy = make_policy(policy_spec, mission, greedy=greedy)
-    sentinel, gen = Sentinel.for_mission(mission), rng(seed, "policy")
+    sentinel = Sentinel.for_mission(mission)
     world = JsbsimWorld(mission)
     truth = world.reset(episode)
     n = truth.searcher_xy.shape[1]
@@ -65,7 +65,7 @@ def fly_episode(mission: Mission, policy_spec: str, greedy: bool, episode: Episo
     log(world)
     world.on_sample = log
     while truth.running.any():
-        truth = world.step(policy.act(sentinel.observe(truth), gen))
+        truth = world.step(policy.act(sentinel.observe(truth), decision_uniforms(seed, episode.index, truth.t, n)))
         ufv.append(truth.ufv_xy[0].copy())
     return world, rows, ufv
 
@@ -75,7 +75,7 @@ def kinematic_episode(mission: Mission, policy_spec: str, greedy: bool, episode:
     """The same episode and policy on the kinematic model, recorded per decision step."""
     policy = make_policy(policy_spec, mission, greedy=greedy)
     result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episode,
-                      rng(seed, "policy"), record=1)
+                      seed, record=1)
     return result.trajectories[0]
 
 

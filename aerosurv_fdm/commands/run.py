@@ -52,13 +52,13 @@ def main(args: argparse.Namespace) -> int:
     rows, pictures = {}, []
     for name, policy in policies.items():
         result = evaluate(partial(make_world, mission), policy, Sentinel.for_mission(mission), episodes,
-                          rng(mission.seed + 1, "policy"), record=args.plot_episodes)
+                          mission.seed + 1, record=args.plot_episodes)
         rows[name] = result.summary()
         pictures += plot_trajectories(result.trajectories, mission.detection.radius_km, out / "episodes", name)
     flown = {}
     if args.fly_episodes:
         jsb = evaluate(partial(make_world, mission, "jsbsim"), policies["trained"], Sentinel.for_mission(mission),
-                       episodes.take(slice(0, args.fly_episodes)), rng(mission.seed + 1, "policy"), batch=1,
+                       episodes.take(slice(0, args.fly_episodes)), mission.seed + 1, batch=1,
                        record=args.fly_episodes)
         flown = {"outcomes": [Outcome(o).name.lower() for o in jsb.outcomes], "steps": jsb.steps.tolist(),
                  "wall_s": round(jsb.wall_s, 2)}

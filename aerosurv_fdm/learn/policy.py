@@ -1,4 +1,4 @@
-"""The trained policy: a checkpoint's RBF network behind the same `act(states, rng)` as the baselines.
+"""The trained policy: a checkpoint's RBF network behind the same `act(states, uniforms)` as the baselines.
 
 Why: evaluation, JSBSim flights and MAVLink guidance take any Policy; a trained network must plug in
 there unchanged, with Boltzmann selection as in training or greedy (argmax) for evaluation.
@@ -49,12 +49,12 @@ class RbfPolicy:
             action_weights(self.w, self._idx, self._phi, 0, cnt, out[m])
         return out.reshape(*states.shape[:-1], self.grid.n_actions)
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Actions (B, n) for states (B, n, k); one uniform per decision from `rng` (also when greedy)."""
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
+        """Actions (B, n) for states (B, n, k); Boltzmann draws by inverse CDF from `uniforms` (B, n)."""
         flat = np.ascontiguousarray(states, dtype=float).reshape(-1, self.grid.inputs)
-        uniforms = rng.random(len(flat))
+        u = np.ascontiguousarray(uniforms, dtype=float).reshape(-1)
         out = np.empty(len(flat), np.int64)
-        _act(self.w, flat, uniforms, self.temperature, self.grid.centres, self.grid.r_cut, self.grid.sigma,
+        _act(self.w, flat, u, self.temperature, self.grid.centres, self.grid.r_cut, self.grid.sigma,
              *self._scratch, self._idx, self._phi, out)
         return out.reshape(states.shape[:2])
 

@@ -25,6 +25,7 @@ from aerosurv_fdm.mavlink.vehicle import MODE_GUIDED
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome, Truth
+from aerosurv_fdm.world.episodes import decision_uniforms
 
 log = logging.getLogger("aerosurv.pilot")
 
@@ -64,13 +65,13 @@ class Pilot:
         dt_s: float,
         n: int,
         transport: link.Transport,
-        rng: np.random.Generator,
+        seed: int,
         key: bytes | None = None,
     ) -> None:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
         self.deltas_deg = np.asarray(deltas_deg, dtype=float)
         self.dt_ms = int(round(dt_s * 1000))
-        self.transport, self.rng = transport, rng
+        self.transport, self.seed = transport, seed
         self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
         self.parser = link.Parser(key)
         self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
@@ -83,6 +84,7 @@ class Pilot:
         self._after_mode: dict[int, tuple[float, ...]] = {}
         self.stats: Counter[str] = Counter()
         self.outcomes: list[str] = []
+        self.episode, self.step = 0, 0  # which decision this is (the policy's random numbers)
         self.done = False
         self._next_heartbeat = 0.0
 
@@ -205,6 +207,9 @@ class Pilot:
                 self.done = True
             elif text.startswith("episode"):
                 self.outcomes.append(text)
+                number = text.split(":", 1)[0].removeprefix("episode").strip()
+                self.episode = int(number) + 1 if number.isdigit() else self.episode + 1
+                self.step = 0
 
     def _ack(self, sysid: int, command: int, result: int) -> None:
         p = self.pending.get((sysid, command))
@@ -255,7 +260,9 @@ class Pilot:
         for stale in [t for t in self.ufv if t < latest]:
             del self.ufv[stale]
         states = self.sentinel.observe(self._picture(fixes, self.ufv[latest]))
-        actions = np.asarray(self.policy.act(states, self.rng))[0]
+        uniforms = decision_uniforms(self.seed, np.array([self.episode]), np.array([self.step]), len(self.ids))
+        actions = np.asarray(self.policy.act(states, uniforms))[0]
+        self.step += 1
         self.stats["decisions"] += 1
         for sysid, fix, a in zip(self.ids, fixes, actions):
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0

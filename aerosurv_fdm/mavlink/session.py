@@ -29,7 +29,7 @@ from aerosurv_fdm.mavlink.tlog import TlogWriter
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome
-from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -171,7 +171,7 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
 def make_pilot(
     mission: Mission, policy: Policy, transport: link.Transport, seed: int, key: bytes | None, frame: Any
 ) -> Pilot:
-    """A pilot for `mission` whose policy draws from the run's 'policy' stream (as direct mode does)."""
+    """A pilot for `mission` whose policy draws the same per-decision numbers as direct mode does."""
     return Pilot(
         mission.mavlink,
         policy,
@@ -181,7 +181,7 @@ def make_pilot(
         mission.dt_h * 3600.0,
         mission.searchers.count,
         transport,
-        rng(seed, "policy"),
+        seed,
         key,
     )
 
@@ -215,12 +215,13 @@ def fly(
                 pilot = make_pilot(mission, policy, pilot_end, seed, opts.key, flight.frame)
                 fleet.peers.append(pilot.poll)
         sentinel = Sentinel.for_mission(mission)
-        policy_rng = rng(seed, "policy")
         deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         draws = draw_episodes(rng(seed, "episodes"), episodes)
 
         def act() -> np.ndarray:
-            return np.asarray(policy.act(sentinel.observe(flight.truth), policy_rng))
+            tr = flight.truth
+            uniforms = decision_uniforms(seed, np.array([e]), tr.t, tr.searcher_heading.shape[1])
+            return np.asarray(policy.act(sentinel.observe(tr), uniforms))
 
         outcomes, steps, final_xy = [], [], []
         start = time.perf_counter()

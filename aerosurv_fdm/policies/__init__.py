@@ -8,6 +8,10 @@ import numpy as np
 
 
 class Policy(Protocol):
-    """Anything that picks one discrete action per searcher from sentinel states."""
+    """Anything that picks one discrete action per searcher from sentinel states.
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray: ...
+    `uniforms` (B, n) holds one number in [0, 1) per decision (`episodes.decision_uniforms`): a
+    stochastic policy draws from it and nothing else, so its choices do not depend on batching.
+    """
+
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray: ...

@@ -43,8 +43,8 @@ class RandomPolicy:
     def __init__(self, mission: Mission) -> None:
         self.n_actions = len(mission.actions.deltas_deg)
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        return rng.integers(0, self.n_actions, size=states.shape[:2])
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
+        return np.minimum((uniforms * self.n_actions).astype(np.int64), self.n_actions - 1)
 
 
 class PursuitPolicy:
@@ -54,7 +54,7 @@ class PursuitPolicy:
         self.sentinel = Sentinel.for_mission(mission)
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
         _, theta, _ = self.sentinel.geometry(states)
         return closest_action(theta, self.deltas)
 
@@ -73,7 +73,7 @@ class InterceptPolicy:
         self.v_u = mission.ufv.speed_kmh
         self.r = mission.detection.radius_km
 
-    def act(self, states: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
         d, theta, phi = self.sentinel.geometry(states)
         px, py = d * np.cos(theta), d * np.sin(theta)  # UFV relative to the host, host heading = +x
         vx, vy = self.v_u * np.cos(phi), self.v_u * np.sin(phi)

@@ -30,16 +30,26 @@ class Outcome(IntEnum):
 
 @dataclass
 class Episodes:
-    """What makes episodes differ: the UFV's rim entry and destination angles (rad), one per episode."""
+    """What makes episodes differ: the UFV's rim entry and destination angles (rad), one per episode.
+
+    `index` is each episode's number within its run (0, 1, ... by default). The policy's random
+    numbers are drawn from it (`episodes.decision_uniforms`), so an episode plays out the same
+    whether it runs alone, in a batch, or on another worker.
+    """
 
     entry_angle: np.ndarray
     dest_angle: np.ndarray
+    index: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.index is None:
+            self.index = np.arange(len(self.entry_angle), dtype=np.int64)
 
     def __len__(self) -> int:
         return len(self.entry_angle)
 
     def take(self, index: np.ndarray | slice) -> Episodes:
-        return Episodes(self.entry_angle[index], self.dest_angle[index])
+        return Episodes(self.entry_angle[index], self.dest_angle[index], self.index[index])
 
 
 @dataclass

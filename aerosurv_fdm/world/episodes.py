@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth
@@ -21,6 +22,42 @@ STREAMS = ("episodes", "policy", "jsbsim", "spare")
 def rng(seed: int, stream: str) -> np.random.Generator:
     """An independent generator for one purpose of a run (no global RNG anywhere)."""
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAMS.index(stream),)))
+
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+
+
+@numba.njit(cache=True)
+def _mix(z: np.uint64) -> np.uint64:
+    """splitmix64's finaliser: a bijection of 64-bit words that scatters every input bit."""
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+@numba.njit(cache=True)
+def _uniforms(seed: np.uint64, stream: np.uint64, index: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
+    key = _mix(_mix(seed) + _GOLDEN * stream)
+    for b in range(out.shape[0]):
+        episode = _mix(key + _GOLDEN * np.uint64(index[b]))
+        step = _mix(episode + _GOLDEN * np.uint64(t[b]))
+        for i in range(out.shape[1]):
+            out[b, i] = np.float64(_mix(step + _GOLDEN * np.uint64(i)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+def decision_uniforms(seed: int, index: np.ndarray, t: np.ndarray, n: int) -> np.ndarray:
+    """One uniform in [0, 1) per searcher (B, n) for the decision at step t[b] of episode index[b].
+
+    Why: a counter-based draw (a hash of root seed, episode number, step and searcher) gives every
+    decision its own number however episodes are batched, ordered or spread over workers, so a
+    stochastic policy plays the same episode the same way on any backend and any worker count.
+    """
+    out = np.empty((len(index), n))
+    _uniforms(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), np.uint64(STREAMS.index("policy") + 1),
+              np.ascontiguousarray(index, dtype=np.int64), np.ascontiguousarray(t, dtype=np.int64), out)
+    return out
 
 
 def draw_episodes(gen: np.random.Generator, n: int) -> Episodes:
