@@ -25,6 +25,10 @@ from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
 SCHEMA_VERSION = 1
 MISSIONS_DIR = Path(__file__).resolve().parents[1] / "missions"
 DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
+REPLACED = {  # fields of earlier missions -> what to write instead
+    "jsbsim.detection_rule": "'detection.rule' (along_flight -> simultaneous, decision_points -> paper), which now "
+    "applies to both backends",
+}
 
 
 class MissionError(AerosurvError, ValueError):
@@ -80,8 +84,17 @@ class UfvConfig:
 @dataclass(frozen=True)
 class DetectionConfig:
     radius_km: float = param(50.0, lo=0.0, lo_open=True, doc="searcher sensing radius")
-    mode: str = param("point", choices=("point", "swept"), doc="point check after moves, or closest approach")
-    after_searcher_move: bool = param(True, doc="also check between the searchers' and the UFV's move")
+    rule: str = param(
+        "simultaneous",
+        choices=("simultaneous", "paper"),
+        doc="simultaneous: searchers and UFV move at the same time and a detection is their distance at the "
+        "same instant falling to the radius at any moment of the step; paper: the paper's discrete rule "
+        "(searchers move, check against the UFV's old position, the UFV moves, check again)",
+    )
+    mode: str = param("point", choices=("point", "swept"),
+                      doc="paper rule only: point check after moves, or closest approach to the still other")
+    after_searcher_move: bool = param(True, doc="paper rule only: also check between the searchers' and the "
+                                      "UFV's move")
 
 
 @dataclass(frozen=True)
@@ -291,10 +304,12 @@ def _build(cls: type, raw: Any, path: str, loc: _Located) -> Any:
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     for key in raw:
+        sub = f"{path}.{key}" if path else str(key)
+        if sub in REPLACED:
+            raise loc.error(sub, f"was replaced by {REPLACED[sub]}")
         if key not in fields:
             close = difflib.get_close_matches(str(key), list(fields), n=1)
             suggestion = f"; did you mean '{close[0]}'?" if close else ""
-            sub = f"{path}.{key}" if path else str(key)
             raise loc.error(sub, f"unknown key{suggestion} (known: {', '.join(fields)})")
     values = {}
     for name, value in raw.items():
@@ -321,6 +336,12 @@ def _check_consistency(m: Mission, loc: _Located) -> None:
         raise loc.error("actions.deltas_deg", "needs at least two actions")
     if not (m.failures.reached or m.failures.escaped or m.failures.timeout):
         raise loc.error("failures", "switches every failure off: an episode could never end")
+    if m.detection.rule == "simultaneous" and m.detection.mode != "point":
+        raise loc.error("detection.mode", "swept is a paper-rule option; the simultaneous rule already checks "
+                        "every instant of the step (use detection.rule: paper with it)")
+    if m.detection.rule == "simultaneous" and not m.detection.after_searcher_move:
+        raise loc.error("detection.after_searcher_move", "is a paper-rule option; the simultaneous rule has no "
+                        "separate searcher move (use detection.rule: paper with it)")
     if m.learner.schedule != "constant" and m.learner.temperature_final <= 0:
         raise loc.error("learner.temperature_final", f"must be > 0 for the {m.learner.schedule} schedule")
 

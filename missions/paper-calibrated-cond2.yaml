@@ -11,6 +11,8 @@
 schema_version: 1
 name: paper-calibrated-cond2
 seed: 1
+detection:
+  rule: paper  # the paper's discrete check; see docs/sim-to-sim.md for the simultaneous rule
 ufv:
   far_field: continuous
 learner:

@@ -12,6 +12,8 @@
 schema_version: 1
 name: paper-calibrated-cond3
 seed: 1
+detection:
+  rule: paper  # the paper's discrete check; see docs/sim-to-sim.md for the simultaneous rule
 ufv:
   far_field: continuous
 learner:

@@ -3,6 +3,8 @@
 schema_version: 1
 name: paper-cond3
 seed: 1
+detection:
+  rule: paper  # the paper's discrete check; see docs/sim-to-sim.md for the simultaneous rule
 state:
   condition: 2
 training:

@@ -47,7 +47,7 @@ def test_trim_gives_cruise_with_engines_running(aircraft: str) -> None:
 
 @pytest.mark.parametrize("delta_deg", [90.0, -90.0])
 def test_90_degree_turn_is_captured_without_overshoot(delta_deg: float) -> None:
-    """Within 1 deg after <= 40 s, overshoot <= 5 deg, altitude within 15 m, bank near the limit."""
+    """Within 1 deg after <= 40 s, overshoot <= 5 deg, altitude within 15 m, bank up to but not past the limit."""
     fdm, ap = fly()
     ap.set_course(math.radians(delta_deg) % (2 * math.pi))
     r = record(fdm, ap, 120)
@@ -57,18 +57,19 @@ def test_90_degree_turn_is_captured_without_overshoot(delta_deg: float) -> None:
     beyond = err * math.copysign(1.0, delta_deg)  # > 0 means past the new track
     assert beyond.max() <= 5.0
     assert np.abs(r["alt_m"] - ALT).max() <= 15.0
-    assert 25.0 <= np.abs(r["roll_deg"]).max() <= 35.0
+    assert 25.0 <= np.abs(r["roll_deg"]).max() <= 30.0 + 1.0
     assert np.all(np.abs(err[60:]) < 0.5)  # and it stays on the track
 
 
 def test_bank_limit_is_obeyed() -> None:
-    """A tighter mission bank limit gives a shallower turn (limit and slew are mission fields)."""
+    """A tighter mission bank limit gives a shallower turn, never past the limit + 1 deg (limit and slew are
+    mission fields)."""
     fdm = SearcherFdm(AircraftSpec.load("ov10"), "s", rate_hz=20.0, lat_deg=45.0, lon_deg=10.0,
                       alt_m=ALT, course_deg=0.0, tas_ms=TAS)
     ap = Autopilot(fdm, dt=0.1, alt_m=ALT, tas_ms=TAS, bank_limit_deg=15.0, bank_slew_deg_s=5.0)
     ap.set_course(math.radians(90.0))
     r = record(fdm, ap, 60)
-    assert 12.0 <= np.abs(r["roll_deg"]).max() <= 18.0
+    assert 12.0 <= np.abs(r["roll_deg"]).max() <= 15.0 + 1.0
 
 
 def test_20hz_flies_the_same_turn_as_60hz() -> None:

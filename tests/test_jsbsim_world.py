@@ -153,20 +153,67 @@ def test_rates_that_do_not_divide_are_mission_errors() -> None:
         JsbsimWorld(load("jsbsim.autopilot_hz=7"))
 
 
-@pytest.mark.parametrize(("rule", "outcome"),
-                         [("decision_points", Outcome.SUCCESS), ("along_flight", Outcome.RUNNING)])
+CHASE = ("searchers.positions_km=[[0, 0], [-250, 0], [0, -250]]", "searchers.start_heading=explicit",
+         "searchers.headings_deg=[0, 180, -90]")
+
+
+@pytest.mark.parametrize(("rule", "outcome"), [("paper", Outcome.SUCCESS), ("simultaneous", Outcome.RUNNING)])
 def test_detection_rules_differ_on_a_chase(rule: str, outcome: Outcome) -> None:
     """A searcher ends 45 km from where the UFV *was*, but never within 50 km of where it *is*.
 
-    The kinematic point rule (searchers' new positions vs the UFV's old one) calls that a detection;
-    the simultaneous along-flight check does not (docs/sim-to-sim.md: the 16-point gap).
+    The paper's rule (searchers' new positions vs the UFV's old one) calls that a detection; the
+    simultaneous rule does not (docs/sim-to-sim.md).
     """
-    m = mission_mod.load("smoke", (
-        "searchers.positions_km=[[0, 0], [-250, 0], [0, -250]]", "searchers.start_heading=explicit",
-        "searchers.headings_deg=[0, 180, -90]", f"jsbsim.detection_rule={rule}"))
-    w = JsbsimWorld(m)
+    w = JsbsimWorld(mission_mod.load("smoke", (*CHASE, f"detection.rule={rule}")))
     tr = w.reset(Episodes(np.array([np.pi / 2]), np.array([0.0])))  # destination (300, 0)
     tr.ufv_xy[0] = (75.0, 0.0)  # 75 km ahead of searcher 0, fleeing east at 450 km/h
     tr = w.step(np.full((1, 3), 2))
     assert tr.outcome[0] == outcome
     assert tr.searcher_xy[0, 0, 0] == pytest.approx(30.0, abs=0.1)
+
+
+@pytest.mark.parametrize("rule", ["paper", "simultaneous"])
+def test_both_worlds_close_a_step_with_the_same_kernel(rule: str) -> None:
+    """The JSBSim world's step, replayed on the kinematic world from the tracks the aircraft flew,
+    gives the identical UFV leg, detection and outcome (one step rule for both backends)."""
+    m = mission_mod.load("smoke", (*CHASE, f"detection.rule={rule}", "failures.t_max=1"))
+    jsb = JsbsimWorld(m)
+    episode = Episodes(np.array([0.0]), np.array([np.pi]))  # destination (-300, 0)
+    tr = jsb.reset(episode)
+    tr.ufv_xy[0] = (75.0, 0.0)  # head-on with searcher 0: a detection within the step under both rules
+    start = (tr.searcher_xy.copy(), tr.ufv_xy.copy(), tr.ufv_heading.copy())
+    samples = [tr.searcher_xy[0].copy()]
+    jsb.on_sample = lambda w: samples.append(w.truth.searcher_xy[0].copy())
+    tr = jsb.step(np.array([[2, 3, 1]]))
+    assert tr.t[0] == 1 and tr.outcome[0] == Outcome.SUCCESS
+
+    kin = KinematicWorld(m)
+    kt = kin.reset(episode)
+    kt.searcher_xy[:], kt.ufv_xy[:], kt.ufv_heading[:] = start
+    track = np.stack(samples)[None].transpose(0, 2, 1, 3)  # (1, n, S+1, 2)
+    n, s = track.shape[1], track.shape[2]
+    kt = kin.step_flown(np.broadcast_to(np.arange(s) / (s - 1), (1, n, s)), track, np.full((1, n), s),
+                        tr.searcher_heading.copy())
+    assert kt.outcome[0] == tr.outcome[0] and kt.t[0] == tr.t[0]
+    np.testing.assert_array_equal(kt.ufv_xy, tr.ufv_xy)
+    np.testing.assert_array_equal(kt.ufv_heading, tr.ufv_heading)
+    np.testing.assert_array_equal(kt.searcher_xy, tr.searcher_xy)
+
+
+@pytest.mark.parametrize("limit", [30.0, 20.0])
+def test_bank_stays_within_the_mission_limit_through_90_degree_actions(limit: float) -> None:
+    """The bank of every aircraft, at every autopilot cycle, stays within jsbsim.bank_limit_deg + 1 deg while
+    the searchers fly -90 and +90 deg actions (and a 90 deg reversal) in the world."""
+    w = JsbsimWorld(mission_mod.load("smoke", (f"jsbsim.bank_limit_deg={limit}", "failures.t_max=3",
+                                               "jsbsim.detection_hz=10")))  # every autopilot cycle
+    peak = [0.0]
+
+    def watch(world: JsbsimWorld) -> None:
+        for i in range(3):
+            peak[0] = max(peak[0], abs(world.fdms[0][i].props.phi.get_double_value()))
+
+    w.reset(EPISODE)
+    w.on_sample = watch
+    for actions in ([0, 4, 0], [4, 0, 4], [2, 2, 2]):
+        w.step(np.array([actions]))
+    assert limit - 5.0 < math.degrees(peak[0]) <= limit + 1.0

@@ -18,6 +18,12 @@ def test_every_shipped_mission_loads_and_round_trips(name):
     assert mission_mod.loads(mission_mod.dumps(m)) == m
 
 
+def test_paper_presets_pin_the_paper_rule_and_the_rest_are_physical():
+    for name in PRESETS:
+        rule = mission_mod.load(name).detection.rule
+        assert rule == ("paper" if name.startswith("paper") else "simultaneous"), name
+
+
 def test_paper_defaults_are_pinned():
     m = mission_mod.load("paper-cond2")
     assert (m.area.radius_km, m.searchers.count, m.searchers.speed_kmh, m.ufv.speed_kmh) == (300, 3, 300, 450)
@@ -52,6 +58,14 @@ BAD = [
     ("section not a mapping", "ufv: 450\n", 1, "ufv", "expected a mapping"),
     ("schema version", "schema_version: 2\n", 1, "schema_version", "one of [1]"),
     ("NaN", "ufv: {b1: .nan}\n", 1, "ufv.b1", "NaN"),
+    ("bad detection rule", "detection:\n  rule: simultanous\n", 2, "detection.rule",
+     "did you mean 'simultaneous'"),
+    ("old jsbsim.detection_rule", "jsbsim:\n  rate_hz: 20\n  detection_rule: along_flight\n", 3,
+     "jsbsim.detection_rule", "replaced by 'detection.rule' (along_flight -> simultaneous"),
+    ("swept with simultaneous", "detection: {rule: simultaneous, mode: swept}\n", 1, "detection.mode",
+     "paper-rule option"),
+    ("paper option with simultaneous", "detection:\n  after_searcher_move: false\n", 2,
+     "detection.after_searcher_move", "paper-rule option"),
 ]
 
 

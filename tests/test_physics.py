@@ -15,6 +15,8 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
 FAR = np.array([[250.0, 0.0]])  # UFV far from every searcher
+PAPER = "detection: {rule: paper}"  # the paper's discrete detection rule
+NO_REPULSION = "ufv: {a2: 0, b2: 0}"  # the UFV flies straight at its destination
 
 
 @pytest.mark.parametrize("action, delta_deg", [(0, -90), (1, -45), (2, 0), (3, 45), (4, 90)])
@@ -59,14 +61,17 @@ def test_resultant_force_is_attraction_plus_repulsions(make_mission):
     assert (fx, fy) == pytest.approx((210.0, -30.0 + 15.0))
 
 
-def test_ufv_steers_along_the_resultant_force(placed_world):
-    world, tr = placed_world(ufv_xy=np.array([[0.0, 0.0]]), dest_xy=np.array([[300.0, 0.0]]),
+@pytest.mark.parametrize("rule, x_seen", [("paper", -60.0), ("simultaneous", -30.0)])
+def test_ufv_steers_along_the_resultant_force(placed_world, rule, x_seen):
+    """The paper's UFV reacts to the searchers' new positions, the simultaneous one to where they start."""
+    world, tr = placed_world(f"detection: {{rule: {rule}}}", ufv_xy=np.array([[0.0, 0.0]]),
+                             dest_xy=np.array([[300.0, 0.0]]),
                              searcher_xy=np.array([[[-30.0, 130.0], [-30.0, -500.0], [-30.0, 500.0]]]),
                              searcher_heading=np.full((1, 3), math.pi))
-    world.step(np.full((1, 3), 2))  # straight on: searcher 0 moves to (-60, 130)
-    d = math.hypot(60.0, 130.0)
+    world.step(np.full((1, 3), 2))  # straight on: searcher 0 moves from (-30, 130) to (-60, 130)
+    d = math.hypot(x_seen, 130.0)
     fr = -0.3 * d + 60.0
-    fx, fy = 210.0 + fr * 60.0 / d, fr * -130.0 / d
+    fx, fy = 210.0 - fr * x_seen / d, fr * -130.0 / d
     heading = math.atan2(fy, fx)
     assert tr.ufv_heading[0] == pytest.approx(heading)
     np.testing.assert_allclose(tr.ufv_xy[0], 45.0 * np.array([math.cos(heading), math.sin(heading)]))
@@ -90,13 +95,13 @@ def test_ufv_just_beyond_one_step_does_not_snap(placed_world):
 @pytest.mark.parametrize("offset, seen", [(50.0, True), (50.0 + 1e-9, False), (49.0, True)])
 def test_detection_is_inclusive_at_the_radius(placed_world, offset, seen):
     # searcher 0 starts at (0, 100) heading north and flies to (0, 130); the UFV sits still at its destination
-    world, tr = placed_world(ufv_xy=np.array([[offset, 130.0]]), dest_xy=np.array([[offset, 130.0]]))
+    world, tr = placed_world(PAPER, ufv_xy=np.array([[offset, 130.0]]), dest_xy=np.array([[offset, 130.0]]))
     world.step(np.full((1, 3), 2))
     assert bool(tr.outcome[0] == Outcome.SUCCESS) == seen
 
 
 def test_detection_after_the_ufv_move_wins_over_reaching(placed_world):
-    world, tr = placed_world(ufv_xy=np.array([[0.0, 200.0]]), dest_xy=np.array([[0.0, 170.0]]))
+    world, tr = placed_world(PAPER, ufv_xy=np.array([[0.0, 200.0]]), dest_xy=np.array([[0.0, 170.0]]))
     world.step(np.full((1, 3), 2))  # searcher 0 at (0, 130): 70 km before, 40 km after the UFV's move
     assert tr.outcome[0] == Outcome.SUCCESS
 
@@ -105,9 +110,100 @@ def test_detection_after_the_ufv_move_wins_over_reaching(placed_world):
 def test_swept_detection_catches_a_pass_between_points(placed_world, mode, outcome):
     # searcher 0 flies (0, 100) -> (0, 130); the UFV waits at (49, 115): 51.2 km from both ends, 49 from the leg
     still = np.array([[49.0, 115.0]])
-    world, tr = placed_world(f"detection: {{mode: {mode}}}", ufv_xy=still, dest_xy=still)
+    world, tr = placed_world(f"detection: {{rule: paper, mode: {mode}}}", ufv_xy=still, dest_xy=still)
     world.step(np.full((1, 3), 2))
     assert tr.outcome[0] == outcome
+
+
+# --- the simultaneous rule: searchers and UFV move at the same time -----------------------------------
+
+
+def _pair(placed_world, rule: str, ufv: tuple, dest: tuple):
+    """Searcher 0 flies (0, 100) -> (0, 130) north; the others are far away; the UFV flies straight."""
+    world, tr = placed_world(f"{NO_REPULSION}\ndetection: {{rule: {rule}}}", ufv_xy=np.array([ufv]),
+                             dest_xy=np.array([dest]),
+                             searcher_xy=np.array([[[0.0, 100.0], [-2000.0, 0.0], [2000.0, 0.0]]]),
+                             searcher_heading=np.full((1, 3), math.pi / 2))
+    world.step(np.full((1, 3), 2))
+    return tr
+
+
+def test_head_on_legs_crossing_mid_step_are_a_detection(placed_world):
+    # the UFV flies (40, 137.5) -> (40, 92.5): 54.8 km apart at both ends of the step, 40 km at mid-step
+    assert math.hypot(40.0, 37.5) > 50.0
+    tr = _pair(placed_world, "simultaneous", (40.0, 137.5), (40.0, -300.0))
+    assert tr.outcome[0] == Outcome.SUCCESS
+    # the truth holds the moment of detection: 50 km apart, when the gap along y has closed to 30 km
+    assert np.hypot(*(tr.ufv_xy[0] - tr.searcher_xy[0, 0])) == pytest.approx(50.0)
+    tau = (37.5 - 30.0) / 75.0
+    np.testing.assert_allclose(tr.searcher_xy[0, 0], [0.0, 100.0 + 30.0 * tau], atol=1e-9)
+
+
+def test_parallel_legs_60_km_apart_are_no_detection(placed_world):
+    for rule in ("simultaneous", "paper"):
+        tr = _pair(placed_world, rule, (60.0, 100.0), (60.0, 300.0))
+        assert tr.outcome[0] == Outcome.RUNNING
+
+
+def test_a_ufv_outrunning_a_searcher_behind_it_is_seen_only_by_the_paper_rule(placed_world):
+    # 75 km ahead, 450 km/h vs 300 km/h: the gap opens to 90 km; the paper rule compares the searcher's new
+    # position (0, 130) with the UFV's old one (0, 175): 45 km
+    assert _pair(placed_world, "simultaneous", (0.0, 175.0), (0.0, 400.0)).outcome[0] == Outcome.RUNNING
+    assert _pair(placed_world, "paper", (0.0, 175.0), (0.0, 400.0)).outcome[0] == Outcome.SUCCESS
+
+
+def test_a_leg_onto_the_destination_ends_there(placed_world):
+    # the UFV reaches (0, 175) from (0, 205) after 2/3 of the step, 75 - 30 * 2/3 = 55 km from searcher 0
+    # (which ends the step 45 km from that point, too late)
+    tr = _pair(placed_world, "simultaneous", (0.0, 205.0), (0.0, 175.0))
+    assert tr.outcome[0] == Outcome.REACHED
+
+
+def _dense_closest(x, y, h, delta, p, u0, v, samples=10_000):
+    """Closest simultaneous distance over the step, the arc model sampled densely (independent of physics.py)."""
+    step, d, r = p[physics.SEARCHER_STEP], min(p[physics.TURN_DELAY], p[physics.SEARCHER_STEP]), p[physics.TURN_RADIUS]
+    arc = min(r * abs(delta), step - d)
+    side, turned = math.copysign(1.0, delta), math.copysign(arc / r, delta)
+    s = np.linspace(0.0, 1.0, samples + 1) * step
+    px, py = x + np.minimum(s, d) * math.cos(h), y + np.minimum(s, d) * math.sin(h)
+    on_arc = np.clip(s - d, 0.0, arc) / r * side
+    px += side * r * (np.sin(h + on_arc) - math.sin(h))
+    py += side * r * (math.cos(h) - np.cos(h + on_arc))
+    rest = np.maximum(s - d - arc, 0.0)
+    px, py = px + rest * math.cos(h + turned), py + rest * math.sin(h + turned)
+    tau = s / step
+    return float(np.min(np.hypot(px - (u0[0] + v[0] * tau), py - (u0[1] + v[1] * tau))))
+
+
+def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):
+    """Random arc legs against straight UFV legs: the kernel's closest approach (chords) agrees with 10^4
+    samples per step of the exact arc to within 3 m (the chords stray <= 1 m from the arc)."""
+    m = make_mission(f"{NO_REPULSION}\nsearchers: {{turn: arc}}")
+    p = physics.pack(m)
+    gen = np.random.default_rng(11)
+    deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))
+    checked = 0
+    for _ in range(150):
+        x, y, h = gen.uniform(-100, 100), gen.uniform(-100, 100), gen.uniform(-math.pi, math.pi)
+        a = int(gen.choice([0, 1, 3, 4]))
+        uh = gen.uniform(-math.pi, math.pi)
+        v = 45.0 * np.array([math.cos(uh), math.sin(uh)])
+        path = np.empty((4, 2))
+        mid_xy = physics.move_searcher(x, y, h, deltas[a] * gen.uniform(0.2, 0.6), p, path)[:2]  # near the turn
+        u0 = np.array(mid_xy) + gen.uniform(30, 70) * np.array([math.cos(uh + 1.3), math.sin(uh + 1.3)]) - 0.3 * v
+        closest = _dense_closest(x, y, h, deltas[a], p, u0, v)
+        for margin, seen in ((0.003, True), (-0.003, False)):
+            q = p.copy()
+            q[physics.DETECT] = closest + margin
+            sxy = np.array([[[x, y], [5000.0, 0.0], [-5000.0, 0.0]]])
+            sh = np.array([[h, 0.0, 0.0]])
+            uxy, uhs = u0[None].copy(), np.array([uh])
+            dest = (u0 + 1000.0 * v / 45.0)[None]
+            t, outcome = np.zeros(1, np.int64), np.zeros(1, np.int8)
+            physics.step(sxy, sh, np.array([[a, 2, 2]]), deltas, uxy, uhs, dest, t, outcome, q)
+            assert (outcome[0] == Outcome.SUCCESS) == seen, (closest, margin)
+        checked += 1
+    assert checked == 150
 
 
 def test_escape_needs_the_failure_switched_on(placed_world):

@@ -1,9 +1,10 @@
 """The compiled training loop: environment, selection, and PSw/EV update for a chunk of episodes.
 
 Why: per-episode updates on tiny arrays are dominated by Python call overhead, not arithmetic; with
-the whole loop in one compiled call (the world's own kernels with a batch of one) the time goes to
-the RBF sums. Every random number arrives as an array drawn in Python, so a chunk's result depends
-only on its inputs (deterministic, and resumable at any chunk boundary).
+the whole loop in one compiled call (the world's own kernels with a batch of one, so it trains on
+whichever `detection.rule` and turn model the mission names) the time goes to the RBF sums. Every
+random number arrives as an array drawn in Python, so a chunk's result depends only on its inputs
+(deterministic, and resumable at any chunk boundary).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
     Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
 
-    uniforms (B, t_cap, n): one number per decision, t_cap at least the world's step limit;
+    uniforms (B, t_cap, n): one number per decision, t_cap at least `physics.step_limit`;
     temps (B,): Boltzmann temperature per episode. w, e_sum, e_cnt: the Tables arrays; world arrays as
     physics.step; idx_a..diffs as RbfGrid.scratch; log_s (L, k) float64, log_a (L,) int64, log_step (L,).
     """

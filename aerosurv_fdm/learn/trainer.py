@@ -44,12 +44,6 @@ def default_run_dir(mission: Mission) -> Path:
     return Path("runs") / f"{mission.name}__s{mission.seed}"
 
 
-def step_cap(params: np.ndarray) -> int:
-    """The most decisions an episode can take in this world (the physics' own limits)."""
-    t_max = int(params[physics.T_MAX])
-    return t_max if params[physics.FAIL_TIMEOUT] > 0 else 20 * t_max
-
-
 @dataclass
 class _Block:
     """Outcome counts of the block being run."""
@@ -142,7 +136,7 @@ class Trainer:
             world = worlds[chunk.radius_km]
             n = chunk.stop - chunk.start
             truth = world.reset(draw_episodes(gen_ep, n))
-            uniforms = gen_pol.random((n, step_cap(world.params), self.mission.searchers.count))
+            uniforms = gen_pol.random((n, physics.step_limit(world.params), self.mission.searchers.count))
             temps = temperatures(lr, chunk.start, n, total)
             if chunk.new_stage:
                 tables.reset_expected()

@@ -15,7 +15,7 @@ if TYPE_CHECKING:
 
 
 class KinematicWorld:
-    """Straight 0.1 h legs for searchers, Eq. 6-7 for the UFV; one compiled call per step.
+    """The paper's legs for searchers (instant or arc turns), Eq. 6-7 for the UFV; one compiled call per step.
 
     `radius_km` overrides the mission's area (a curriculum stage). The returned `Truth` is
     the world's live state: copy what you want to keep across steps.
@@ -40,6 +40,18 @@ class KinematicWorld:
         """One step with any heading change per searcher (B, n), e.g. a course commanded over MAVLink."""
         turns = np.ascontiguousarray(turns_rad, dtype=float).reshape(-1)
         return self._step(np.arange(turns.size, dtype=np.int64).reshape(self.truth.searcher_heading.shape), turns)
+
+    def step_flown(self, track_t: np.ndarray, track_xy: np.ndarray, track_n: np.ndarray,
+                   heading_end: np.ndarray) -> Truth:
+        """One step in which every searcher's track was flown elsewhere (see `physics.step_flown`):
+        track_t (B, n, m) times as fractions of the step, track_xy (B, n, m, 2) km, track_n (B, n)
+        points used, heading_end (B, n) rad. The UFV, detection and outcomes follow the mission's rule."""
+        tr = self.truth
+        c = np.ascontiguousarray
+        physics.step_flown(c(track_t, dtype=float), c(track_xy, dtype=float), c(track_n, dtype=np.int64),
+                           c(heading_end, dtype=float), tr.searcher_xy, tr.searcher_heading, tr.ufv_xy,
+                           tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params)
+        return tr
 
     def _step(self, actions: np.ndarray, deltas: np.ndarray) -> Truth:
         tr = self.truth

@@ -5,8 +5,11 @@ surface deflections without overshoot and without losing height. Cascaded P/PI l
 Python at their own rate (default 20 Hz) on cached property nodes:
 
     track:    e = wrap(course_cmd - ground track); bank target = clip(k_track * e, +-bank limit);
-              the bank command slews toward it at <= bank slew rate (both mission fields)
-    roll:     aileron = trim + kp (phi_cmd - phi) + ki * int(phi_cmd - phi) - kd * p
+              the bank command moves toward it at <= bank slew rate (both mission fields) and at
+              <= bank_shape x the remaining gap per second, so it arrives exponentially and the
+              roll's lag cannot carry the aircraft past the bank limit
+    roll:     aileron = trim + kp (phi_cmd - phi) + ki * int(phi_cmd - phi) - kd * (p - p_cmd),
+              p_cmd the bank command's own rate (damping that does not fight the commanded roll)
     yaw:      rudder  = trim - k_beta * beta          (positive rudder yaws nose-left)
     altitude: hdot_cmd = clip(k_h (h_cmd - h), +-hdot_max);  theta_cmd = theta_trim + PI(hdot_cmd - hdot)
     pitch:    elevator = -(PI(theta_cmd - theta)) + kq * q   (negative elevator = nose up)
@@ -30,9 +33,10 @@ class Gains:
     """Loop gains (SI units, rad); the same values fly the OV10 and the T-6 (aircraft/README.md)."""
 
     k_track: float = 2.5  # bank target per rad of track error
+    bank_shape: float = 0.8  # 1/s: the bank command's exponential finish onto its target
     kp_roll: float = 3.0
     ki_roll: float = 0.05
-    kd_roll: float = 0.8
+    kd_roll: float = 1.2
     k_beta: float = 2.0
     k_alt: float = 0.1  # climb rate command per m of altitude error, 1/s
     hdot_max: float = 5.0  # m/s
@@ -82,11 +86,14 @@ class Autopilot:
         err = self.course - p.track.get_double_value()
         err = err - 2.0 * math.pi * math.floor((err + math.pi) / (2.0 * math.pi))
         target = _clip(g.k_track * err, self.bank_limit)
-        self.bank_cmd += _clip(target - self.bank_cmd, self.bank_step)
+        gap = target - self.bank_cmd
+        move = _clip(gap, min(self.bank_step, g.bank_shape * abs(gap) * dt))
+        self.bank_cmd += move
 
         e_roll = self.bank_cmd - p.phi.get_double_value()
         self.i_roll = _clip(self.i_roll + g.ki_roll * e_roll * dt, g.int_limit)
-        aileron = trim.aileron + g.kp_roll * e_roll + self.i_roll - g.kd_roll * p.p.get_double_value()
+        rate_err = p.p.get_double_value() - move / dt
+        aileron = trim.aileron + g.kp_roll * e_roll + self.i_roll - g.kd_roll * rate_err
         p.aileron.set_double_value(_clip(aileron, 1.0))
         p.rudder.set_double_value(_clip(trim.rudder - g.k_beta * p.beta.get_double_value(), 1.0))
 

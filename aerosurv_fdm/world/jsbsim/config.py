@@ -9,7 +9,7 @@ from aerosurv_fdm.fields import param
 
 @dataclass(frozen=True)
 class JsbsimConfig:
-    """Aircraft, autopilot, detection and geodesy settings for the JSBSim backend."""
+    """Aircraft, autopilot, sampling and geodesy settings for the JSBSim backend."""
 
     aircraft: str = param("ov10", choices=("ov10", "t6texan2"), doc="searcher configuration in aircraft/")
     altitude_m: float = param(4000.0, lo=3000.0, hi=4000.0, doc="cruise altitude AMSL")
@@ -19,13 +19,8 @@ class JsbsimConfig:
     bank_limit_deg: float = param(30.0, lo=5.0, hi=60.0, doc="bank command limit")
     bank_slew_deg_s: float = param(15.0, lo=1.0, hi=90.0, doc="bank command slew-rate limit")
     detection_hz: float = param(1.0, lo=1.0, hi=60.0,
-                                doc="how often searcher positions are sampled in flight")
-    detection_rule: str = param(
-        "along_flight",
-        choices=("along_flight", "decision_points"),
-        doc="along_flight: simultaneous searcher/UFV positions at every sample; decision_points: the "
-        "kinematic point rule applied to the JSBSim positions at decision steps (isolates flight dynamics)",
-    )
+                                doc="how often searcher positions are sampled in flight (the tracks the "
+                                "detection rule reads)")
     ref_lat_deg: float = param(45.0, lo=-80.0, hi=80.0, doc="geodetic latitude of the area centre")
     ref_lon_deg: float = param(10.0, lo=-180.0, hi=180.0, doc="longitude of the area centre")
     wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0,

@@ -15,12 +15,13 @@ turns onto it and flies it straight for the rest of the step. Searcher positions
 `detection_hz` (1 Hz by default) and the guards run at every sample; the true-course commands
 are re-derived every 10 s and whenever a heading changes.
 
-UFV: as in the kinematic model it re-steers once per decision step, reacting to the searchers'
-positions at the end of the step (the physics.py force law), then flies straight at constant
-speed (onto its destination when that is within one step). Its position inside a step is the
-point that far along that leg. With `detection_rule: along_flight` detection is the distance
-between simultaneous searcher and UFV positions at every sample; with `decision_points` it is
-the kinematic point rule at the decision instants, on the JSBSim positions.
+UFV and detection: the kinematic world's kernel (`physics.step_flown`) closes every step from the
+tracks the aircraft flew (positions sampled at `detection_hz`, 1 Hz by default, joined by straight
+lines), so the UFV re-steers at the same instant as in the kinematic world and `detection.rule`
+means the same in both: with `simultaneous` the UFV re-steers at the start of the step from the
+searchers' positions then and a detection is the first instant the simultaneous distance falls to
+the radius; with `paper` the UFV re-steers at the end of the step from the searchers' new positions
+and the paper's point (or swept) checks apply to the JSBSim positions.
 
 For callers that fly the aircraft in smaller pieces (MAVLink GUIDED mode, live display):
   * `advance(seconds)` flies every running episode for whole samples (1/detection_hz; raise
@@ -47,7 +48,7 @@ import numpy as np
 from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
 from aerosurv_fdm.mission import MissionError
 from aerosurv_fdm.world import physics
-from aerosurv_fdm.world.base import Episodes, Outcome, Truth
+from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
@@ -84,8 +85,6 @@ class JsbsimWorld:
         self.samples_per_step = _ratio(mission.dt_h * 3600.0, self.sample_s, "dt_h * detection_hz")
         self.ap_every = _ratio(cfg.rate_hz, cfg.autopilot_hz, "rate_hz / autopilot_hz")
         self.ap_per_sample = _ratio(cfg.autopilot_hz, cfg.detection_hz, "autopilot_hz / detection_hz")
-        if cfg.detection_rule == "decision_points" and mission.detection.mode != "point":
-            raise MissionError("jsbsim.detection_rule: decision_points needs detection.mode: point")
         self.tas_ms = mission.searchers.speed_kmh / 3.6
         wind_to = math.radians(cfg.wind_from_deg) + math.pi
         self.wind_ne = (cfg.wind_speed_ms * math.cos(wind_to), cfg.wind_speed_ms * math.sin(wind_to))
@@ -225,52 +224,12 @@ class JsbsimWorld:
         self.track.append(self.truth.searcher_xy.copy())
 
     def _close_step(self) -> None:
-        """The UFV's leg, detection and the outcome of the step, per running episode (kinematic rules)."""
-        tr, p = self.truth, self.params
-        path = np.stack(self.track)  # (S+1, B, n, 2)
-        for e in np.flatnonzero(tr.running):
-            tr.t[e] += 1
-            u0 = tr.ufv_xy[e].copy()
-            sxy = tr.searcher_xy[e]
-            if self.cfg.detection_rule == "decision_points" and p[physics.CHECK_AFTER_SEARCHERS] > 0.0:
-                if np.min(np.hypot(*(sxy - u0).T)) <= p[physics.DETECT]:
-                    tr.outcome[e] = Outcome.SUCCESS
-                    continue
-            dest = tr.dest_xy[e]
-            dd = math.hypot(*(dest - u0))
-            arrived = dd <= p[physics.UFV_STEP]
-            if arrived:
-                if dd > 0.0:
-                    tr.ufv_heading[e] = math.atan2(dest[1] - u0[1], dest[0] - u0[0])
-                leg = dd
-            else:
-                fx, fy = physics.ufv_force(u0[0], u0[1], dest[0], dest[1], np.ascontiguousarray(sxy), p)
-                if fx != 0.0 or fy != 0.0:
-                    tr.ufv_heading[e] = math.atan2(fy, fx)
-                leg = p[physics.UFV_STEP]
-            unit = np.array([math.cos(tr.ufv_heading[e]), math.sin(tr.ufv_heading[e])])
-            tr.ufv_xy[e] = dest if arrived else u0 + leg * unit
-            if self.cfg.detection_rule == "along_flight":
-                frac = np.arange(path.shape[0]) / (path.shape[0] - 1)
-                ufv = u0 + np.minimum(frac * p[physics.UFV_STEP], leg)[:, None] * unit
-                dist = np.hypot(*(path[:, e] - ufv[:, None]).transpose(2, 0, 1)).min(axis=1)
-                hit = np.flatnonzero(dist <= p[physics.DETECT])
-                if hit.size:
-                    tr.ufv_xy[e] = ufv[hit[0]]
-                    tr.outcome[e] = Outcome.SUCCESS
-                    continue
-            elif np.min(np.hypot(*(sxy - tr.ufv_xy[e]).T)) <= p[physics.DETECT]:
-                tr.outcome[e] = Outcome.SUCCESS
-                continue
-            self._failure(e, arrived)
-
-    def _failure(self, e: int, arrived: bool) -> None:
-        """Reached, escaped or timeout, in the kinematic kernel's order."""
-        tr, p = self.truth, self.params
-        t_max = p[physics.T_MAX]
-        if arrived and p[physics.FAIL_REACHED] > 0.0:
-            tr.outcome[e] = Outcome.REACHED
-        elif p[physics.FAIL_ESCAPED] > 0.0 and math.hypot(*tr.ufv_xy[e]) > p[physics.RADIUS] * (1.0 + 1e-12):
-            tr.outcome[e] = Outcome.ESCAPED
-        elif tr.t[e] >= t_max and (p[physics.FAIL_TIMEOUT] > 0.0 or tr.t[e] >= 20.0 * t_max):
-            tr.outcome[e] = Outcome.TIMEOUT
+        """The UFV's leg, detection and the outcome of the step: the kinematic world's own kernel
+        (`physics.step_flown`), given the tracks the aircraft flew, sampled at detection_hz."""
+        tr = self.truth
+        track_xy = np.ascontiguousarray(np.stack(self.track).transpose(1, 2, 0, 3))  # (B, n, S+1, 2)
+        b, n, m = track_xy.shape[:3]
+        track_t = np.broadcast_to(np.arange(m) / (m - 1), (b, n, m))
+        physics.step_flown(np.ascontiguousarray(track_t), track_xy, np.full((b, n), m, dtype=np.int64),
+                           np.ascontiguousarray(tr.searcher_heading), tr.searcher_xy, tr.searcher_heading,
+                           tr.ufv_xy, tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params)
