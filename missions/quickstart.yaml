@@ -1,7 +1,8 @@
 # The default mission of `aerosurv run`: the paper's condition 2 (UFV + other searchers in the state,
 # 7 inputs, 10^7 RBF units) in the calibrated reading of docs/calibration.md (continuous far-field
-# attraction, eta = 300 x the automatic value), so a user sees the team learn within seconds:
-# about 1 % success in the first 1000 episodes, about 18 % after 20 000 (seed spread in docs/reproduction.md).
+# attraction: a UFV that really evades; eta = 300 x the automatic value), with the physical
+# (simultaneous) detection rule that both backends share, so what it learns carries over to JSBSim.
+# Its measured learning curve and baselines are in the README's results.
 schema_version: 1
 name: quickstart
 seed: 1
