@@ -159,20 +159,40 @@ def test_a_leg_onto_the_destination_ends_there(placed_world):
     assert tr.outcome[0] == Outcome.REACHED
 
 
-def _dense_closest(x, y, h, delta, p, u0, v, samples=10_000):
-    """Closest simultaneous distance over the step, the arc model sampled densely (independent of physics.py)."""
+def _arc_path(x, y, h, delta, p, tau):
+    """Positions at step fractions tau of the arc turn model (roll-in, arc, straight), independent of physics.py."""
     step, d, r = p[physics.SEARCHER_STEP], min(p[physics.TURN_DELAY], p[physics.SEARCHER_STEP]), p[physics.TURN_RADIUS]
     arc = min(r * abs(delta), step - d)
     side, turned = math.copysign(1.0, delta), math.copysign(arc / r, delta)
-    s = np.linspace(0.0, 1.0, samples + 1) * step
+    s = np.asarray(tau) * step
     px, py = x + np.minimum(s, d) * math.cos(h), y + np.minimum(s, d) * math.sin(h)
     on_arc = np.clip(s - d, 0.0, arc) / r * side
-    px += side * r * (np.sin(h + on_arc) - math.sin(h))
-    py += side * r * (math.cos(h) - np.cos(h + on_arc))
+    px = px + side * r * (np.sin(h + on_arc) - math.sin(h))
+    py = py + side * r * (math.cos(h) - np.cos(h + on_arc))
     rest = np.maximum(s - d - arc, 0.0)
-    px, py = px + rest * math.cos(h + turned), py + rest * math.sin(h + turned)
-    tau = s / step
+    return px + rest * math.cos(h + turned), py + rest * math.sin(h + turned)
+
+
+def _dense_closest(x, y, h, delta, p, u0, v, samples=10_000):
+    """Closest simultaneous distance over the step, the arc model sampled densely."""
+    tau = np.linspace(0.0, 1.0, samples + 1)
+    px, py = _arc_path(x, y, h, delta, p, tau)
     return float(np.min(np.hypot(px - (u0[0] + v[0] * tau), py - (u0[1] + v[1] * tau))))
+
+
+def test_at_a_detection_every_searcher_is_where_it_was_at_that_instant(placed_world):
+    """Far searchers mid-turn (kept as track ends by the kernel) are placed on their arcs at the hit instant."""
+    world, tr = placed_world(f"{NO_REPULSION}\nsearchers: {{turn: arc}}", ufv_xy=np.array([[40.0, 137.5]]),
+                             dest_xy=np.array([[40.0, -300.0]]),
+                             searcher_xy=np.array([[[0.0, 100.0], [-2000.0, 0.0], [2000.0, 0.0]]]),
+                             searcher_heading=np.full((1, 3), math.pi / 2))
+    start = tr.searcher_xy[0].copy()
+    world.step(np.array([[2, 4, 0]]))
+    assert tr.outcome[0] == Outcome.SUCCESS
+    tau = (tr.ufv_xy[0, 1] - 137.5) / -45.0
+    for i, delta in ((1, math.pi / 2), (2, -math.pi / 2)):
+        px, py = _arc_path(start[i, 0], start[i, 1], math.pi / 2, delta, world.params, tau)
+        np.testing.assert_allclose(tr.searcher_xy[0, i], [px, py], atol=1e-3)  # the chords' 1 m tolerance
 
 
 def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):

@@ -6,11 +6,13 @@ child that fills numba's on-disk cache (the timed child then only loads the comp
     python tools/bench_learner.py                      # paper-cond1/2/3, 20 000 episodes each
     python tools/bench_learner.py paper-cond1 --episodes 5000 --set searchers.count=4
     python tools/bench_learner.py --truncation RUN_DIR # dense vs truncated W on the full 10^7 grid
+    python tools/bench_learner.py flight-cond2 --rules  # simultaneous vs paper detection rule, same mission
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import resource
 import subprocess
@@ -37,7 +39,9 @@ def child(mission_name: str, episodes: int, overrides: list[str]) -> dict:
         summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run()
         total = time.perf_counter() - start
         ckpt = Path(tmp) / "run" / checkpoint.FILENAME
-        summary.update(checkpoint_mb=round(checkpoint.size(ckpt) / 1e6, 2),
+        with (Path(tmp) / "run" / "metrics.csv").open() as f:
+            decisions = sum(float(r["mean_steps"]) * int(r["episodes"]) for r in csv.DictReader(f))
+        summary.update(decisions=round(decisions), checkpoint_mb=round(checkpoint.size(ckpt) / 1e6, 2),
                        checkpoint_form=checkpoint.read_meta(ckpt)["weights"], total_s=round(total, 3),
                        peak_rss_mb=round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1))
     return summary
@@ -61,7 +65,18 @@ def measure(mission_name: str, episodes: int, overrides: list[str]) -> dict:
             "wall_s": result["wall_s"], "cpu_s": result["cpu_s"], "episodes_per_s": result["episodes_per_s"],
             "peak_rss_mb": result["peak_rss_mb"], "checkpoint_mb": result["checkpoint_mb"],
             "checkpoint_form": result["checkpoint_form"], "final_success_rate": result["final_success_rate"],
-            "eta": result["eta"]}
+            "eta": result["eta"], "decisions": result["decisions"],
+            "us_per_decision": round(1e6 * result["wall_s"] / result["decisions"], 2)}
+
+
+def rules(mission_name: str, episodes: int, overrides: list[str]) -> dict:
+    """The same mission trained under both detection rules: wall time and time per decision, and their ratios
+    (episodes last longer under one rule than the other, so the per-decision ratio is the like-for-like one)."""
+    rows = {rule: measure(mission_name, episodes, [*overrides, f"detection.rule={rule}"])
+            for rule in ("paper", "simultaneous")}
+    sim, pap = rows["simultaneous"], rows["paper"]
+    return {"mission": mission_name, "rows": rows, "wall_ratio": round(sim["wall_s"] / pap["wall_s"], 3),
+            "per_decision_ratio": round(sim["us_per_decision"] / pap["us_per_decision"], 3)}
 
 
 def truncation(run_dir: Path, states: int) -> list[dict]:
@@ -104,6 +119,7 @@ def main() -> None:
     p.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--truncation", type=Path, default=None, metavar="RUN_DIR")
     p.add_argument("--states", type=int, default=5)
+    p.add_argument("--rules", action="store_true", help="compare the two detection rules on each mission")
     args = p.parse_args()
     if args.child:
         print(json.dumps(child(args.missions[0], args.episodes, args.overrides)))
@@ -113,7 +129,8 @@ def main() -> None:
             print(json.dumps(row))
         return
     for name in args.missions:
-        print(json.dumps(measure(name, args.episodes, args.overrides)), flush=True)
+        row = rules(name, args.episodes, args.overrides) if args.rules else measure(name, args.episodes, args.overrides)
+        print(json.dumps(row), flush=True)
 
 
 if __name__ == "__main__":

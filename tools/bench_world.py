@@ -1,6 +1,6 @@
 """Benchmark of the kinematic world: episodes/s of each baseline, and the issue's 100 000-episode command.
 
-Run: .venv/bin/python tools/bench_world.py [--episodes 100000] [--mission paper-cond2]
+Run: .venv/bin/python tools/bench_world.py [--episodes 100000] [--missions paper-cond2 flight-cond2]
 The command timing is the wall time of a fresh `aerosurv evaluate` process (imports and compiled-kernel
 cache load included); the per-policy figures are measured in this process after one warm-up run.
 """
@@ -12,6 +12,7 @@ import json
 import subprocess
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 from aerosurv_fdm import mission as mission_mod
@@ -25,24 +26,27 @@ from aerosurv_fdm.world.kinematic import KinematicWorld
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=100_000)
-    ap.add_argument("--mission", default="paper-cond2")
+    ap.add_argument("--missions", nargs="+", default=["paper-cond2", "flight-cond2"])
     args = ap.parse_args()
-    m = mission_mod.load(args.mission)
     eps = draw_episodes(rng(1, "episodes"), args.episodes)
-    report = {}
-    for name, cls in BASELINES.items():
-        policy = cls(m)
-        evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps.take(slice(0, 1000)), 1)
-        res = evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), eps, 1)
-        report[name] = {"episodes_per_s": round(args.episodes / res.wall_s), "wall_s": round(res.wall_s, 3),
-                        "success_rate": float(res.rates()["success_rate"])}
-    aerosurv = Path(sys.executable).with_name("aerosurv")
-    cmd = [str(aerosurv), "evaluate", f"missions/{args.mission}.yaml", "--policy", "pursuit",
-           "--episodes", str(args.episodes), "--seed", "1", "--json", "--quiet"]
-    start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
-    report["command_wall_s"] = round(time.perf_counter() - start, 3)
-    report["command"] = " ".join(["aerosurv", *cmd[1:]])
+    report: dict = {}
+    for mission in args.missions:
+        m = mission_mod.load(mission)
+        row = report[mission] = {}
+        make = partial(KinematicWorld, m)
+        for name, cls in BASELINES.items():
+            policy = cls(m)
+            evaluate(make, policy, Sentinel.for_mission(m), eps.take(slice(0, 1000)), 1)
+            res = evaluate(make, policy, Sentinel.for_mission(m), eps, 1)
+            row[name] = {"episodes_per_s": round(args.episodes / res.wall_s), "wall_s": round(res.wall_s, 3),
+                         "success_rate": float(res.rates()["success_rate"])}
+        aerosurv = Path(sys.executable).with_name("aerosurv")
+        cmd = [str(aerosurv), "evaluate", mission, "--policy", "pursuit", "--episodes", str(args.episodes),
+               "--seed", "1", "--json", "--quiet"]
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        row["command_wall_s"] = round(time.perf_counter() - start, 3)
+        row["command"] = " ".join(["aerosurv", *cmd[1:]])
     print(json.dumps(report, indent=1))
 
 

@@ -289,10 +289,17 @@ def searcher_track(x: float, y: float, h: float, delta: float, p: np.ndarray, tt
         x1, y1 = x + d * math.cos(h), y + d * math.sin(h)
         tt[1], txy[1, 0], txy[1, 1] = d / step, x1, y1
         chords = arc_chords(r, turned)
-        for c in range(1, chords + 1):
-            txy[1 + c, 0], txy[1 + c, 1] = _arc_point(x1, y1, h, r, turned * c / chords, side)
+        # points on the circle about (cx, cy), the radius vector turned chord by chord (one rotation each)
+        cx, cy = x1 - side * r * math.sin(h), y1 + side * r * math.cos(h)
+        sa, ca = math.sin(h), math.cos(h)
+        sd, cd = math.sin(turned / chords), math.cos(turned / chords)
+        for c in range(1, chords):
+            sa, ca = sa * cd + ca * sd, ca * cd - sa * sd
+            txy[1 + c, 0], txy[1 + c, 1] = cx + side * r * sa, cy - side * r * ca
             tt[1 + c] = (d + arc * c / chords) / step
-        k = chords + 1  # the arc's end
+        k = chords + 1  # the arc's end, exactly where move_searcher puts it
+        txy[k, 0], txy[k, 1] = _arc_point(x1, y1, h, r, turned, side)
+        tt[k] = (d + arc) / step
         h2 = h + turned
         rest = step - d - arc
         x3, y3 = txy[k, 0] + rest * math.cos(h2), txy[k, 1] + rest * math.sin(h2)
@@ -388,24 +395,44 @@ def step(
     """Advance every running episode by one decision step of the kinematic world, in place.
 
     Each searcher turns by deltas[action] and flies its step (`move_searcher` corners for the paper
-    rule, a timed `searcher_track` for the simultaneous one); `_close` does the rest.
+    rule, a timed `searcher_track` for the simultaneous one); `_close` does the rest. A searcher that
+    starts farther from the UFV than both can fly in a step plus the radius cannot detect it in this
+    step, so only its ends are kept (the same result, fewer points); if another searcher detects the
+    UFV, its position at that instant is then taken from its full track.
     """
     n = sxy.shape[1]
     simultaneous = p[SIMULTANEOUS] > 0.0
+    reach = p[SEARCHER_STEP] + p[UFV_STEP] + p[DETECT]
     tt = np.zeros((n, TRACK_POINTS))
     txy = np.empty((n, TRACK_POINTS, 2))
     tn = np.empty(n, np.int64)
+    start = np.empty((n, 4))  # x, y, heading, delta of the searchers kept as ends only
+    ends_only = np.zeros(n, np.bool_)
     for b in range(sxy.shape[0]):
         if outcome[b] != RUNNING:
             continue
+        ux, uy = uxy[b, 0], uxy[b, 1]
         for i in range(n):
             x, y, h, delta = sxy[b, i, 0], sxy[b, i, 1], sh[b, i], deltas[actions[b, i]]
-            if simultaneous:
-                tn[i], sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = searcher_track(x, y, h, delta, p, tt[i], txy[i])
-            else:
+            if not simultaneous:
                 tn[i] = 4
                 sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = move_searcher(x, y, h, delta, p, txy[i])
+            elif math.hypot(x - ux, y - uy) > reach:
+                ends_only[i] = True
+                start[i, 0], start[i, 1], start[i, 2], start[i, 3] = x, y, h, delta
+                sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = move_searcher(x, y, h, delta, p, txy[i])
+                tn[i] = 2
+                tt[i, 1], txy[i, 1, 0], txy[i, 1, 1] = 1.0, sxy[b, i, 0], sxy[b, i, 1]
+            else:
+                ends_only[i] = False
+                tn[i], sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = searcher_track(x, y, h, delta, p, tt[i], txy[i])
         _close(b, tt, txy, tn, sxy, uxy, uh, dest, t, outcome, p)
+        if simultaneous and outcome[b] == SUCCESS:
+            hit = math.hypot(uxy[b, 0] - ux, uxy[b, 1] - uy) / p[UFV_STEP]
+            for i in range(n):
+                if ends_only[i]:
+                    tn[i] = searcher_track(start[i, 0], start[i, 1], start[i, 2], start[i, 3], p, tt[i], txy[i])[0]
+                    sxy[b, i, 0], sxy[b, i, 1] = _polyline_at(tt[i], txy[i], tn[i], hit)
 
 
 @numba.njit(cache=True)
