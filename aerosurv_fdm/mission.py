@@ -19,6 +19,7 @@ import yaml
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param
+from aerosurv_fdm.learn.mappo_config import MappoConfig
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
 
@@ -123,6 +124,7 @@ class StageConfig:
 
 @dataclass(frozen=True)
 class TrainingConfig:
+    learner: str = param("psev", choices=("psev", "mappo"), doc="what `aerosurv train` learns: PSw/EV or MAPPO")
     episodes: int = param(20000, lo=1, doc="episodes in total (when no curriculum is given)")
     block: int = param(1000, lo=1, doc="episodes per metrics block and checkpoint")
     curriculum: tuple[StageConfig, ...] = param([], doc="transfer-learning stages; empty = one stage")
@@ -144,6 +146,7 @@ class Mission:
     state: StateConfig = StateConfig()
     learner: LearnerConfig = LearnerConfig()
     training: TrainingConfig = TrainingConfig()
+    mappo: MappoConfig = MappoConfig()
     jsbsim: JsbsimConfig = JsbsimConfig()
     mavlink: MavlinkConfig = MavlinkConfig()
 

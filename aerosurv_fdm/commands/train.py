@@ -1,23 +1,31 @@
-"""`aerosurv train MISSION`: learn the shared RBF policy with PSw/EV into a run folder.
+"""`aerosurv train MISSION [--learner psev|mappo]`: learn the searchers' shared policy into a run folder.
 
 The folder (default runs/<mission>__s<seed>) receives the resolved mission, metrics.csv (one row per
-block), the latest checkpoint and the learning curve; --resume continues from that checkpoint to the
-same result an uninterrupted run gives.
+block of PSw/EV, per rollout of MAPPO), the latest checkpoint and the learning curve; --resume
+continues from that checkpoint to the same result an uninterrupted run gives.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from aerosurv_fdm.commands.common import add_episode_options, add_mission_argument, emit, load_mission
+from aerosurv_fdm.learn.mappo_config import DEVICES
 from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
 from aerosurv_fdm.progress import Progress
 
+LEARNERS = ("psev", "mappo")
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("train", help="train the RBF network (PSw/EV, Boltzmann) on a mission")
+    p = sub.add_parser("train", help="train the searchers' shared policy (PSw/EV or MAPPO) on a mission")
     add_mission_argument(p)
+    p.add_argument("--learner", choices=LEARNERS, default=None,
+                   help="psev (the paper's RBF network) or mappo (default: the mission's training.learner)")
+    p.add_argument("--device", choices=DEVICES, default="cpu",
+                   help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
     p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
@@ -26,6 +34,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.learner:
+        args.overrides = [*args.overrides, f"training.learner={args.learner}"]
     mission = with_seed(load_mission(args), args.seed)
     run_dir = Path(args.out) if args.out else default_run_dir(mission)
     bar: Progress | None = None
@@ -36,14 +46,22 @@ def main(args: argparse.Namespace) -> int:
             bar = Progress(total, f"train {mission.name}", quiet=args.quiet)
         bar.update(done, f"success {100 * success:5.1f}% (last block)")
 
-    trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
-    if not args.quiet:
-        print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
+    trainer: Any
+    if mission.training.learner == "mappo":
+        from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
+
+        trainer = MappoTrainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
+    else:
+        trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
+        if not args.quiet:
+            print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
     summary = trainer.run(resume=args.resume)
     if bar is not None:
         bar.close()
-    blocks = ", ".join(f"{100 * s:.1f}" for s in summary["blocks"])
-    text = (f"{summary['episodes']} episodes in {run_dir} ({summary['trained_now']} now, "
-            f"{summary['episodes_per_s']} episodes/s)\nsuccess % per block: {blocks}")
+    blocks = [f"{100 * s:.1f}" for s in summary["blocks"]]
+    if len(blocks) > 30:
+        blocks = [*blocks[:5], "...", *blocks[-5:], f"({len(blocks)} blocks)"]
+    text = (f"{mission.training.learner}: {summary['episodes']} episodes in {run_dir} ({summary['trained_now']} now, "
+            f"{summary['episodes_per_s']} episodes/s)\nsuccess % per block: {', '.join(blocks)}")
     emit(args, summary, text)
     return 0

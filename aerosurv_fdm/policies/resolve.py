@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.learn.mappo_config import is_mappo
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.baselines import BASELINES
 
@@ -14,13 +15,17 @@ if TYPE_CHECKING:
 
 
 def make_policy(spec: str, mission: Mission, greedy: bool = False) -> Policy:
-    """`random`, `pursuit`, `intercept`, or the path of a training run or checkpoint."""
+    """`random`, `pursuit`, `intercept`, or the path of a training run or checkpoint (PSw/EV or MAPPO)."""
     if spec in BASELINES:
         return BASELINES[spec](mission)
     if not Path(spec).exists():
         raise AerosurvError(
             f"--policy {spec!r}: not a baseline ({', '.join(BASELINES)}) and no such run folder or checkpoint"
         )
+    if is_mappo(Path(spec)):
+        from aerosurv_fdm.learn.mappo_policy import load_policy as load_mappo  # torch only when it is used
+
+        return load_mappo(Path(spec), mission, greedy=greedy)
     from aerosurv_fdm.learn.policy import load_policy
 
     return load_policy(Path(spec), mission, greedy=greedy)

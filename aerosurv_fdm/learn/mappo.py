@@ -1,0 +1,341 @@
+"""MAPPO: multi-agent PPO with a shared actor and a centralised critic, on the batched compiled world.
+
+One iteration is one rollout of `mappo.envs` episodes flown side by side to their end (one
+`physics.step` call and one batched sentinel observation per decision step, never a loop over
+episodes or searchers), followed by `mappo.epochs` passes of minibatch PPO over every decision in it.
+Rollouts of whole episodes, not a fixed horizon, make the budget a number of episodes (comparable
+with PSw/EV's) and let a curriculum stage change the world between iterations.
+
+Reward: Eq. 1 at the end of an episode (r on success, else -(final distance / D) r per searcher),
+plus, if the mission asks, potential-based shaping gamma Phi(s') - Phi(s) with Phi = 0 at the end.
+
+Every random stream is seeded from the mission's seed: episodes from the "episodes" generator (its
+state is checkpointed), each decision's uniform from `decision_uniforms` (a counter-based hash: no
+state), the initial weights from a torch.Generator, the minibatch order from a numpy generator (its
+state is checkpointed). So a run killed at any moment and resumed gives the same metrics on CPU.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from aerosurv_fdm import mission as mission_io
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.learn import curriculum, mappo_checkpoint
+from aerosurv_fdm.learn.checkpoint import CheckpointError
+from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm
+from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
+from aerosurv_fdm.learn.report import plot_curve, write_metrics
+from aerosurv_fdm.learn.trainer import OUTCOMES, RunError
+from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.sentinel import Sentinel
+from aerosurv_fdm.world.base import Episodes, Truth
+from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
+from aerosurv_fdm.world.kinematic import KinematicWorld
+
+_INIT_STREAM, _SHUFFLE_STREAM = 101, 102  # SeedSequence spawn keys of the weight init and minibatch order
+
+
+def resolve_device(name: str) -> torch.device:
+    """`auto` = CUDA when present, else CPU; asking for CUDA without one is a user error."""
+    if name == "cuda" and not torch.cuda.is_available():
+        raise AerosurvError("--device cuda: no CUDA device is available here (use --device cpu or auto)")
+    return torch.device("cuda" if name == "cuda" or (name == "auto" and torch.cuda.is_available()) else "cpu")
+
+
+def default_threads() -> int:
+    """One torch thread: see docs/mappo.md (speed) for the measurement behind it."""
+    return 1
+
+
+def _seed_generator(seed: int, stream: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
+
+
+# --- the joint state, the reward ---------------------------------------------------------------------------
+
+def joint_state(truth: Truth, scale: float, t_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """The critic's view of the truth: searchers (B, n, 4) and world (B, 7), lengths / `scale`."""
+    sh = truth.searcher_heading
+    searchers = np.concatenate([truth.searcher_xy / scale, np.cos(sh)[..., None], np.sin(sh)[..., None]], axis=2)
+    world = np.concatenate([truth.ufv_xy / scale, np.cos(truth.ufv_heading)[:, None],
+                            np.sin(truth.ufv_heading)[:, None], truth.dest_xy / scale,
+                            (truth.t / t_max)[:, None]], axis=1)
+    return searchers, world
+
+
+def host_first(searchers: np.ndarray) -> np.ndarray:
+    """(B, n, F) -> (B, n, n, F): row i lists searcher i, then the others in cyclic order (as the sentinel)."""
+    n = searchers.shape[1]
+    return searchers[:, (np.arange(n)[:, None] + np.arange(n)[None, :]) % n]
+
+
+def potential(truth: Truth, kind: str, coef: float, diameter: float) -> np.ndarray:
+    """Phi per searcher (B, n): minus coef times its own, or the team's smallest, distance to the UFV / D."""
+    d = np.linalg.norm(truth.searcher_xy - truth.ufv_xy[:, None], axis=2) / diameter
+    if kind == "none":
+        return np.zeros_like(d)
+    if kind == "closest":
+        d = np.repeat(d.min(axis=1, keepdims=True), d.shape[1], axis=1)
+    return -coef * d
+
+
+# --- the two formulas of PPO -------------------------------------------------------------------------------
+
+def gae(rewards: np.ndarray, values: np.ndarray, alive: np.ndarray, gamma: float,
+        lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """Advantages and returns (T, B, n) of whole episodes.
+
+    rewards/values (T, B, n): the reward after decision t and V(s_t); alive (T, B): episode b takes
+    decision t. An episode ends after its last alive step, so V after it is 0 (no bootstrap).
+    """
+    adv = np.zeros_like(rewards)
+    last = np.zeros(rewards.shape[1:])
+    for t in range(len(rewards) - 1, -1, -1):
+        going = (alive[t + 1] if t + 1 < len(rewards) else np.zeros(alive.shape[1], bool))[:, None]
+        next_value = np.where(going, values[t + 1] if t + 1 < len(rewards) else 0.0, 0.0)
+        delta = rewards[t] + gamma * next_value - values[t]
+        last = delta + gamma * lam * going * last
+        adv[t] = np.where(alive[t][:, None], last, 0.0)
+    return adv, adv + values
+
+
+def clipped_loss(logp: torch.Tensor, old_logp: torch.Tensor, adv: torch.Tensor, clip: float) -> torch.Tensor:
+    """PPO's clipped surrogate, to minimise: -mean(min(ratio A, clip(ratio, 1 -+ clip) A))."""
+    ratio = (logp - old_logp).exp()
+    return -torch.min(ratio * adv, ratio.clamp(1.0 - clip, 1.0 + clip) * adv).mean()
+
+
+# --- rollouts and updates ----------------------------------------------------------------------------------
+
+@dataclass
+class Batch:
+    """Every decision of one rollout (M = all searchers of all alive episodes of all steps)."""
+
+    states: torch.Tensor  # (M, k)
+    searchers: torch.Tensor  # (M, n, 4), host first
+    world: torch.Tensor  # (M, 7)
+    actions: torch.Tensor  # (M,)
+    logp: torch.Tensor  # (M,)
+    advantages: torch.Tensor  # (M,)
+    returns: torch.Tensor  # (M,)
+    outcomes: np.ndarray  # (B,)
+    steps: np.ndarray  # (B,)
+
+
+class Nets(nn.Module):
+    """Actor, critic and the value normaliser: one state_dict."""
+
+    def __init__(self, n_actions: int, hidden: int, embed: int, seed: int) -> None:
+        super().__init__()
+        gen = torch.Generator().manual_seed(int(_seed_generator(seed, _INIT_STREAM).integers(2**62)))
+        self.actor = Actor(n_actions, hidden, embed, gen)
+        self.critic = Critic(hidden, embed, gen)
+        self.vnorm = RunningNorm()
+
+    def value(self, states: torch.Tensor, searchers: torch.Tensor, world: torch.Tensor) -> torch.Tensor:
+        return self.vnorm.denormalise(self.critic(states, searchers, world))
+
+
+def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Mission, seed: int,
+            device: torch.device) -> Batch:
+    """Fly every episode to its end with the current actor (float32), recording what PPO needs."""
+    cfg, sentinel = mission.mappo, Sentinel.for_mission(mission)
+    scale, t_max, diameter = mission.state.distance_scale_km, float(mission.failures.t_max), 2.0 * world.radius_km
+    truth = world.reset(episodes)
+    b, n = truth.searcher_heading.shape
+    phi = potential(truth, cfg.shaping, cfg.shaping_coef, diameter)
+    alive_l, values_l, rewards_l, rec = [], [], [], []
+    while truth.running.any():
+        alive = truth.running.copy()
+        idx = np.flatnonzero(alive)
+        states = torch.as_tensor(sentinel.observe(truth)[idx].reshape(len(idx) * n, -1), dtype=torch.float32,
+                                 device=device)
+        searchers, world_state = joint_state(truth, scale, t_max)
+        searchers = torch.as_tensor(host_first(searchers[idx]).reshape(len(idx) * n, n, -1), dtype=torch.float32,
+                                    device=device)
+        world_state = torch.as_tensor(np.repeat(world_state[idx], n, axis=0), dtype=torch.float32, device=device)
+        u = torch.as_tensor(decision_uniforms(seed, episodes.index[idx], truth.t[idx], n).reshape(-1),
+                            dtype=torch.float32, device=device)
+        with torch.no_grad():
+            logp_all = torch.log_softmax(nets.actor(states), dim=1)
+            actions = inverse_cdf(logp_all.exp(), u)
+            logp = logp_all.gather(1, actions[:, None]).squeeze(1)
+            value = nets.value(states, searchers, world_state)
+        full = np.zeros((b, n), np.int64)
+        full[idx] = actions.cpu().numpy().reshape(-1, n)
+        truth = world.step(full)
+        phi_next = potential(truth, cfg.shaping, cfg.shaping_coef, diameter) * truth.running[:, None]
+        reward = np.where(alive[:, None], cfg.gamma * phi_next - phi, 0.0)
+        ended = alive & ~truth.running
+        reward[ended] += world.rewards()[ended]
+        phi = phi_next
+        v = np.zeros((b, n))
+        v[idx] = value.cpu().numpy().reshape(-1, n)
+        alive_l.append(alive)
+        values_l.append(v)
+        rewards_l.append(reward)
+        rec.append((states, searchers, world_state, actions, logp))
+    adv, ret = gae(np.stack(rewards_l), np.stack(values_l), np.stack(alive_l), cfg.gamma, cfg.gae_lambda)
+
+    def flat(x: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(np.concatenate([x[t][alive_l[t]].reshape(-1) for t in range(len(x))]),
+                               dtype=torch.float32, device=device)
+
+    return Batch(*(torch.cat([r[i] for r in rec]) for i in range(5)), flat(adv), flat(ret),
+                 truth.outcome.copy(), truth.t.copy())
+
+
+def update(nets: Nets, optimiser: torch.optim.Optimizer, batch: Batch, mission: Mission, entropy_coef: float,
+           gen: np.random.Generator) -> dict[str, float]:
+    """`epochs` passes of clipped PPO over the batch in seeded random minibatches; mean statistics."""
+    cfg = mission.mappo
+    nets.vnorm.update(batch.returns)
+    target = nets.vnorm.normalise(batch.returns)
+    m = len(batch.actions)
+    size = math.ceil(m / cfg.minibatches)
+    sums = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_frac": 0.0}
+    count = 0
+    for _ in range(cfg.epochs):
+        order = torch.as_tensor(gen.permutation(m), device=batch.actions.device)
+        for lo in range(0, m, size):
+            mb = order[lo:lo + size]
+            logp_all = torch.log_softmax(nets.actor(batch.states[mb]), dim=1)
+            logp = logp_all.gather(1, batch.actions[mb, None]).squeeze(1)
+            entropy = -(logp_all.exp() * logp_all).sum(dim=1).mean()
+            adv = batch.advantages[mb]
+            adv = (adv - adv.mean()) / (adv.std(unbiased=False) + 1e-8)
+            policy_loss = clipped_loss(logp, batch.logp[mb], adv, cfg.clip)
+            value_loss = 0.5 * (nets.critic(batch.states[mb], batch.searchers[mb], batch.world[mb])
+                                - target[mb]).pow(2).mean()
+            loss = policy_loss - entropy_coef * entropy + cfg.value_coef * value_loss
+            optimiser.zero_grad(set_to_none=True)
+            loss.backward()
+            nn.utils.clip_grad_norm_(nets.parameters(), cfg.max_grad_norm)
+            optimiser.step()
+            with torch.no_grad():
+                log_ratio = logp - batch.logp[mb]
+                stats = {"policy_loss": policy_loss, "value_loss": value_loss, "entropy": entropy,
+                         "approx_kl": (log_ratio.exp() - 1.0 - log_ratio).mean(),
+                         "clip_frac": ((log_ratio.exp() - 1.0).abs() > cfg.clip).float().mean()}
+            for k, v in stats.items():
+                sums[k] += float(v.detach())
+            count += 1
+    return {k: round(v / count, 6) for k, v in sums.items()}
+
+
+# --- a training run ----------------------------------------------------------------------------------------
+
+class MappoTrainer:
+    """Trains a mission's MAPPO policy into a run folder; same folder contract as PSw/EV's Trainer."""
+
+    def __init__(self, mission: Mission, run_dir: Path, episodes: int | None = None,
+                 progress: Callable[[int, int, float], None] | None = None, device: str = "cpu",
+                 threads: int | None = None) -> None:
+        self.mission, self.run_dir, self.episodes, self.progress = mission, Path(run_dir), episodes, progress
+        self.device = resolve_device(device)
+        self.threads = threads or default_threads()
+        torch.set_num_threads(self.threads)
+        cfg = mission.mappo
+        self.nets = Nets(len(mission.actions.deltas_deg), cfg.hidden, cfg.embed, mission.seed).to(self.device)
+        self.optimiser = torch.optim.Adam(self.nets.parameters(), lr=cfg.lr, eps=1e-5)
+
+    def policy(self, greedy: bool = False) -> MappoPolicy:
+        """The trained policy from the in-memory actor (after `run`)."""
+        return MappoPolicy(self.nets.actor, greedy=greedy)
+
+    def _meta(self, done: int, total: int, gen_ep: np.random.Generator, gen_mb: np.random.Generator,
+              rows: list[dict[str, Any]]) -> dict[str, Any]:
+        cfg = self.mission.mappo
+        return {"mission_hash": mappo_checkpoint.mission_hash(self.mission), "seed": self.mission.seed,
+                "interface": mappo_checkpoint.interface(self.mission),
+                "architecture": {"n_actions": len(self.mission.actions.deltas_deg), "hidden": cfg.hidden,
+                                 "embed": cfg.embed},
+                "episodes_done": done, "episodes_planned": total, "rng_episodes": gen_ep.bit_generator.state,
+                "rng_shuffle": gen_mb.bit_generator.state, "metrics": rows}
+
+    def _resume(self, ckpt: Path, gen_ep: np.random.Generator, gen_mb: np.random.Generator
+                ) -> tuple[int, int | None, list[dict[str, Any]]]:
+        tensors, meta = mappo_checkpoint.load(ckpt)
+        if meta.get("mission_hash") != mappo_checkpoint.mission_hash(self.mission):
+            raise CheckpointError(f"{ckpt}: trained on another mission (physics, state or mappo section differ)")
+        if meta["seed"] != self.mission.seed:
+            raise RunError(f"{ckpt}: trained with seed {meta['seed']}, not {self.mission.seed}")
+        try:
+            self.nets.load_state_dict(tensors["nets"])
+            self.optimiser.load_state_dict(tensors["optimiser"])
+        except (KeyError, RuntimeError, ValueError) as exc:
+            raise CheckpointError(f"{ckpt}: weights do not fit this mission's networks ({exc})") from None
+        gen_ep.bit_generator.state = meta["rng_episodes"]
+        gen_mb.bit_generator.state = meta["rng_shuffle"]
+        return meta["episodes_done"], meta["episodes_planned"], meta["metrics"]
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
+        ckpt = self.run_dir / mappo_checkpoint.FILENAME
+        gen_ep, gen_mb = rng(self.mission.seed, "episodes"), _seed_generator(self.mission.seed, _SHUFFLE_STREAM)
+        done, planned, rows = 0, None, []
+        if resume and ckpt.exists():
+            done, planned, rows = self._resume(ckpt, gen_ep, gen_mb)
+        elif ckpt.exists():
+            raise RunError(f"{self.run_dir} already holds a run; pass --resume or choose another --out")
+        total = self.episodes or planned or self.mission.mappo.episodes
+        if total < done:
+            raise RunError(f"{ckpt}: has {done} episodes; cannot continue to {total}")
+        plan = curriculum.stages(self.mission, total)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "mission.yaml").write_text(mission_io.dumps(self.mission), encoding="utf-8")
+        started, cpu = time.perf_counter(), time.process_time()
+        trained, steps = self._train(plan, done, total, rows, gen_ep, gen_mb, ckpt)
+        wall, cpu = time.perf_counter() - started, time.process_time() - cpu
+        write_metrics(self.run_dir / "metrics.csv", rows)
+        plot_curve(self.run_dir / "learning_curve.png", rows, f"{self.mission.name} (MAPPO)")
+        return {"learner": "mappo", "episodes": total, "trained_now": trained,
+                "blocks": [r["success_rate"] for r in rows],
+                "final_success_rate": rows[-1]["success_rate"] if rows else None,
+                "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+                "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
+                "env_steps_per_s": round(steps / wall, 1) if wall > 0 else None,
+                "device": str(self.device), "threads": self.threads, "run_dir": str(self.run_dir)}
+
+    def _train(self, plan: tuple, done: int, total: int, rows: list[dict[str, Any]], gen_ep: np.random.Generator,
+               gen_mb: np.random.Generator, ckpt: Path) -> tuple[int, int]:
+        cfg = self.mission.mappo
+        worlds: dict[float, KinematicWorld] = {}
+        trained = steps = 0
+        for chunk in curriculum.chunks(plan, cfg.envs, done):
+            t0 = time.perf_counter()
+            if chunk.radius_km not in worlds:
+                worlds[chunk.radius_km] = KinematicWorld(self.mission, chunk.radius_km)
+            drawn = draw_episodes(gen_ep, chunk.stop - chunk.start)
+            episodes = Episodes(drawn.entry_angle, drawn.dest_angle, np.arange(chunk.start, chunk.stop))
+            frac = chunk.start / total
+            lr = cfg.lr + (cfg.lr_final - cfg.lr) * frac
+            entropy_coef = cfg.entropy_start + (cfg.entropy_final - cfg.entropy_start) * frac
+            for group in self.optimiser.param_groups:
+                group["lr"] = lr
+            batch = rollout(worlds[chunk.radius_km], episodes, self.nets, self.mission, self.mission.seed,
+                            self.device)
+            stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
+            trained += len(batch.outcomes)
+            steps += int(batch.steps.sum())
+            rates = {f"{o.name.lower()}_rate": float(np.mean(batch.outcomes == o)) for o in OUTCOMES}
+            rows.append({"block": len(rows) + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
+                         "radius_km": chunk.radius_km, "episodes": len(batch.outcomes), **rates,
+                         "mean_steps": float(batch.steps.mean()), **stats, "lr": lr,
+                         "entropy_coef": entropy_coef, "wall_s": round(time.perf_counter() - t0, 4)})
+            mappo_checkpoint.save(ckpt, {"nets": self.nets.state_dict(), "optimiser": self.optimiser.state_dict()},
+                                  self._meta(chunk.stop, total, gen_ep, gen_mb, rows))
+            write_metrics(self.run_dir / "metrics.csv", rows)
+            if self.progress is not None:
+                self.progress(chunk.stop, total, rows[-1]["success_rate"])
+        return trained, steps

@@ -1,0 +1,131 @@
+"""MAPPO checkpoints: exact round trip, rejection of corrupt or foreign files, kill -9 and --resume."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.cli import main
+from aerosurv_fdm.learn import mappo_checkpoint
+from aerosurv_fdm.learn.checkpoint import CheckpointError
+from aerosurv_fdm.learn.mappo import MappoTrainer
+from aerosurv_fdm.learn.mappo_policy import load_policy
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ("mappo.envs=128", "mappo.hidden=32", "mappo.embed=8", "mappo.epochs=2", "mappo.minibatches=2")
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    mission = mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY))
+    run = tmp_path_factory.mktemp("mappo") / "run"
+    trainer = MappoTrainer(mission, run, episodes=256)
+    trainer.run()
+    return mission, run, trainer
+
+
+def test_round_trip_gives_the_same_actions(trained):
+    mission, run, trainer = trained
+    states = np.random.default_rng(4).random((300, 3, 7))
+    u = np.random.default_rng(5).random((300, 3))
+    for greedy in (False, True):
+        loaded = load_policy(run, mission, greedy=greedy)
+        assert np.array_equal(loaded.act(states, u), trainer.policy(greedy=greedy).act(states, u))
+    meta = mappo_checkpoint.load(run)[1]
+    assert meta["episodes_done"] == 256 and meta["mission_hash"] == mappo_checkpoint.mission_hash(mission)
+
+
+def _damaged(run: Path, tmp_path: Path, how: str) -> Path:
+    data = bytearray((run / mappo_checkpoint.FILENAME).read_bytes())
+    if how == "truncated":
+        data = data[: len(data) // 2]
+    elif how == "flipped":  # a byte inside the largest tensor's storage
+        data[len(data) // 2] ^= 0x5A
+    elif how == "foreign":
+        data = bytearray(np.random.default_rng(0).bytes(4096))
+    path = tmp_path / f"{how}.pt"
+    path.write_bytes(bytes(data))
+    return path
+
+
+@pytest.mark.parametrize("how", ["truncated", "flipped", "foreign"])
+def test_a_corrupt_or_foreign_checkpoint_is_a_clear_error(trained, tmp_path, how):
+    mission, run, _ = trained
+    path = _damaged(run, tmp_path, how)
+    with pytest.raises(CheckpointError):
+        load_policy(path, mission)
+
+
+def test_the_cli_rejects_a_corrupt_checkpoint_in_one_line(trained, tmp_path, capsys):
+    _, run, _ = trained
+    path = _damaged(run, tmp_path, "flipped")
+    assert main(["evaluate", "paper-cond2", "--policy", str(path), "--episodes", "5", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and "Traceback" not in err
+
+
+def test_a_psev_file_named_pt_is_foreign(tmp_path):
+    path = tmp_path / "psev.pt"
+    np.savez(path.open("wb"), meta=np.zeros(3))
+    with pytest.raises(CheckpointError, match="not a readable MAPPO checkpoint"):
+        mappo_checkpoint.load(path)
+
+
+def test_a_policy_for_other_states_or_actions_is_refused(trained):
+    _, run, _ = trained
+    for override in ("actions.deltas_deg=[-30,0,30]", "state.condition=1", "state.distance_scale_km=300"):
+        with pytest.raises(CheckpointError, match="trained for other states or actions"):
+            load_policy(run, mission_mod.load("paper-cond2", (override,)))
+    assert load_policy(run, mission_mod.load("paper-cond2", ("searchers.count=5",))) is not None
+
+
+def test_resume_refuses_another_mission(trained, tmp_path):
+    mission, run, _ = trained
+    other = mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY, "ufv.speed_kmh=400"))
+    with pytest.raises(CheckpointError, match="another mission"):
+        MappoTrainer(other, run, episodes=512).run(resume=True)
+
+
+def _metrics(run: Path) -> list[dict[str, str]]:
+    with open(run / "metrics.csv", newline="") as fh:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
+
+
+def _done(out: Path) -> int:
+    try:
+        return mappo_checkpoint.load(out)[1]["episodes_done"]
+    except CheckpointError:
+        return 0
+
+
+def test_kill_and_resume_gives_identical_metrics(tmp_path):
+    episodes, sets = 128 * 14, [a for o in TINY for a in ("--set", o)]
+    reference = MappoTrainer(mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY)), tmp_path / "ref",
+                             episodes=episodes)
+    reference.run()
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "aerosurv_fdm.cli", "train", "paper-cond2", "--learner", "mappo", "--episodes",
+           str(episodes), "--out", str(out), "--quiet", *sets]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while _done(out) < 128 * 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_at = _done(out)
+    assert 0 < killed_at < episodes, f"killed at {killed_at}: the run was not interrupted mid-way"
+    resumed = subprocess.run([*cmd, "--resume"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert _metrics(out) == _metrics(tmp_path / "ref")
+    states = np.random.default_rng(1).random((50, 3, 7))
+    again = load_policy(out, reference.mission)
+    assert np.array_equal(again.probabilities(states), reference.policy().probabilities(states))
