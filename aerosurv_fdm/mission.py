@@ -20,10 +20,11 @@ import yaml
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param
 from aerosurv_fdm.mavlink.config import MavlinkConfig
+from aerosurv_fdm.resources import data_dir
 from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
 
 SCHEMA_VERSION = 1
-MISSIONS_DIR = Path(__file__).resolve().parents[1] / "missions"
+MISSIONS_DIR = data_dir("missions")
 DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
 
 

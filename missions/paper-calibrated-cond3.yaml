@@ -7,7 +7,7 @@
 #    far field as the continuous a1*dth1 + b1 = 30 gives ~1.3 %.
 #  - learner.eta: 300 x the automatic 1 / median sum phi^2 (693.19 for this grid). eta is not given in the
 #    paper; with the automatic value the 7-input network barely moves in 20 000 episodes (T = 90 dwarfs W).
-# Everything else keeps the pinned defaults of interpretation.md. It does NOT match the whole table: see
+# Everything else keeps the pinned defaults of docs/interpretation.md. It does NOT match the whole table: see
 # docs/calibration.md for where it fails (transfer, reached rates, optimal-approach baseline).
 schema_version: 1
 name: paper-calibrated-cond3

@@ -1,5 +1,5 @@
 # The paper's condition 1: state (d_s, theta_s, phi_s), no transfer, 20 000 episodes.
-# Every field not written here takes the pinned default of interpretation.md (see `aerosurv check`).
+# Every field not written here takes the pinned default of docs/interpretation.md (see `aerosurv check`).
 schema_version: 1
 name: paper-cond1
 seed: 1

@@ -201,7 +201,7 @@ def step(
 ) -> None:
     """Advance every running episode by one decision step, in place.
 
-    Order (interpretation.md): searchers turn and move together; detection; the UFV reacts
+    Order (docs/interpretation.md): searchers turn and move together; detection; the UFV reacts
     to their new positions (straight onto its destination when within one step, else along
     F_a + F_r); detection; then reached, escaped, timeout. Success wins over any failure.
     """

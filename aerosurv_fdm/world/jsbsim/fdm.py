@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from pathlib import Path
 
 import jsbsim
 import yaml
 
+from aerosurv_fdm.resources import data_dir
 from aerosurv_fdm.world.jsbsim.errors import FlightError
 
-AIRCRAFT_DIR = Path(__file__).resolve().parents[3] / "aircraft"
+AIRCRAFT_DIR = data_dir("aircraft")
 FT = 0.3048
 KT = 1852.0 / 3600.0
 SPOOL_UP_S = 2.0

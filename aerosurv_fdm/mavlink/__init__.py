@@ -1,0 +1,1 @@
+"""MAVLink: vehicle endpoints, the fleet, the pilot client, signing and tlogs (pymavlink only in `link.py`)."""

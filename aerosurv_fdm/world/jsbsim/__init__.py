@@ -1,0 +1,1 @@
+"""The JSBSim backend: aircraft, autopilot and `JsbsimWorld` (import its modules; jsbsim loads only then)."""

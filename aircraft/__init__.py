@@ -1,0 +1,1 @@
+"""Searcher aircraft configurations for JSBSim (`*.yaml`), installed as the data package `aerosurv_fdm.aircraft`."""

@@ -1,0 +1,1 @@
+"""Mission presets (`*.yaml`), installed as the data package `aerosurv_fdm.missions`."""
