@@ -27,7 +27,7 @@ def test_markdown_links_resolve():
 
 
 def test_documents_named_in_code_and_presets_exist():
-    """A `name.md` in code, tools, presets or CI is a path from the repository root, or a file in docs/."""
+    """A markdown file named in code, tools, presets or CI is a path from the repository root or a file in docs/."""
     missing = []
     for path in _tracked("*.py", "*.yaml", ".ci/*"):
         for name in MENTION.findall(path.read_text(encoding="utf-8")):
