@@ -61,7 +61,8 @@ def test_fly_in_jsbsim_writes_logs(run, tmp_path, capsys):
     out = tmp_path / "fly"
     assert main(["fly", "paper-cond2", "--policy", str(run), "--episodes", "1", "--out", str(out), "--json",
                  "--quiet"]) == 0
-    assert len(list(out.glob("episode000-searcher*.csv"))) == 3 and (out / "episode000-jsbsim-vs-kinematic.png").exists()
+    assert len(list(out.glob("episode000-searcher*.csv"))) == 3
+    assert (out / "episode000-jsbsim-vs-kinematic.png").exists()
 
 
 def test_fly_over_mavlink_matches_direct_guidance(run, capsys):

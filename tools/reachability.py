@@ -3,12 +3,12 @@
 For each seeded episode the UFV is taken to fly straight from its entry to its destination at its
 speed (no evasion); a searcher, from its start position, may fly any course at its speed (no
 discrete headings, no turn). The episode counts as reachable when some searcher can be within the
-detection radius of the UFV where the mission's rule looks: at the decision steps, the UFV's new
-position, and with `detection.after_searcher_move` also its position before its move (the paper's
-rule checks the searchers' new positions against it); or, with swept detection, at any moment of
-the UFV's flight (the smallest tau >= 0 with |p_ufv(tau) - p_searcher| = v_s tau + r, the lead-point
-intercept's own equation, exists within the flight). It ignores the headings and the evasion, so it
-is a yardstick of how much room a learner had, not an upper bound. Usage:
+detection radius of the UFV where the mission's rule looks. The paper's rule: at the decision
+steps, the UFV's new position, and with `detection.after_searcher_move` also its position before
+its move (the searchers' new positions are checked against it). The simultaneous rule (or swept
+detection): at any moment of the UFV's flight (the smallest tau >= 0 with |p_ufv(tau) - p_searcher|
+= v_s tau + r, the lead-point intercept's own equation, exists within the flight). It ignores the
+headings and the evasion, so it is a yardstick of how much room a learner had, not an upper bound. Usage:
 
     python tools/reachability.py paper-cond2 [--episodes 20000] [--seed 1001] [--set key=value] [--json]
 """
@@ -43,7 +43,7 @@ def reachable(mission: Mission, episodes: int, seed: int) -> np.ndarray:
     if mission.failures.timeout:
         steps = np.minimum(steps, mission.failures.t_max)
     r = mission.detection.radius_km
-    if mission.detection.mode == "swept":
+    if mission.detection.rule == "simultaneous" or mission.detection.mode == "swept":
         v = mission.ufv.speed_kmh * unit
         rel = truth.entry_xy[:, None, :] - start_xy[None]  # UFV relative to each searcher at t = 0, (B, n, 2)
         tau = intercept_time(rel[..., 0], rel[..., 1], v[:, None, 0], v[:, None, 1], mission.searchers.speed_kmh, r)
