@@ -19,11 +19,13 @@ import yaml
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param
+from aerosurv_fdm.learn.mappo_config import MappoConfig
 from aerosurv_fdm.mavlink.config import MavlinkConfig
+from aerosurv_fdm.resources import data_dir
 from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
 
 SCHEMA_VERSION = 1
-MISSIONS_DIR = Path(__file__).resolve().parents[1] / "missions"
+MISSIONS_DIR = data_dir("missions")
 DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
 REPLACED = {  # fields of earlier missions -> what to write instead
     "jsbsim.detection_rule": "'detection.rule' (along_flight -> simultaneous, decision_points -> paper), which now "
@@ -136,6 +138,7 @@ class StageConfig:
 
 @dataclass(frozen=True)
 class TrainingConfig:
+    learner: str = param("psev", choices=("psev", "mappo"), doc="what `aerosurv train` learns: PSw/EV or MAPPO")
     episodes: int = param(20000, lo=1, doc="episodes in total (when no curriculum is given)")
     block: int = param(1000, lo=1, doc="episodes per metrics block and checkpoint")
     curriculum: tuple[StageConfig, ...] = param([], doc="transfer-learning stages; empty = one stage")
@@ -157,6 +160,7 @@ class Mission:
     state: StateConfig = StateConfig()
     learner: LearnerConfig = LearnerConfig()
     training: TrainingConfig = TrainingConfig()
+    mappo: MappoConfig = MappoConfig()
     jsbsim: JsbsimConfig = JsbsimConfig()
     mavlink: MavlinkConfig = MavlinkConfig()
 
