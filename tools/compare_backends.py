@@ -68,7 +68,8 @@ def kinematic_outcomes(mission: mission_mod.Mission, policy: Policy, episodes: E
 
 def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
                    seed: int) -> tuple[np.ndarray, list[dict], float, float]:
-    """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy), wall s, sim s."""
+    """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy) of every whole
+    step (not the one a detection cut short), wall s, sim s."""
     sentinel = Sentinel.for_mission(mission)
     outcomes = np.empty(len(episodes), dtype=np.int64)
     decisions: list[dict] = []
@@ -83,8 +84,9 @@ def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episo
                 actions = policy.act(sentinel.observe(truth), uniforms)
                 xy0, h0 = truth.searcher_xy[0].copy(), world.heading_cmd[0].copy()
                 truth = world.step(actions)
-                decisions.append({"xy0": xy0, "h0": h0, "a": actions[0].copy(),
-                                  "xy1": truth.searcher_xy[0].copy()})
+                if truth.outcome[0] != Outcome.SUCCESS:  # a detection's truth is at its instant, not the step's end
+                    decisions.append({"xy0": xy0, "h0": h0, "a": actions[0].copy(),
+                                      "xy1": truth.searcher_xy[0].copy()})
             outcomes[e] = truth.outcome[0]
             sim_s += world.time_s
         except FlightError as exc:
