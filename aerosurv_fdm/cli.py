@@ -6,7 +6,8 @@ import argparse
 import importlib
 import sys
 
-from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm import compiled
+from aerosurv_fdm.errors import AerosurvError, Interrupted
 
 COMMANDS = ("run", "check", "evaluate", "train", "fly", "pilot", "keygen", "replay")
 
@@ -22,15 +23,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _compile_notice() -> None:
+    """One line before the first run's wait for numba (later runs load the kernels from its cache)."""
+    print("compiling kernels (first run only)…", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv
+    compiled.on_next_compile(None if getattr(args, "quiet", False) else _compile_notice)
     try:
         return int(args.func(args) or 0)
     except AerosurvError as exc:
         print(f"aerosurv {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"aerosurv {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        hint = f", resume with: {exc.resume}" if isinstance(exc, Interrupted) else ""
+        print(f"aerosurv {args.command}: interrupted{hint}", file=sys.stderr)
         return 130
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib
@@ -44,18 +45,31 @@ def draw_trajectory(ax: plt.Axes, tr: Trajectory, detect_km: float, title: str =
                         arrowprops={"arrowstyle": "->", "color": c})
     u = tr.ufv_xy
     ax.plot(u[:, 0], u[:, 1], "-^", color="tab:red", ms=3, lw=1.5, label="UFV")
-    ax.set_title(title or f"{Outcome(tr.outcome).name.lower()} after {len(u) - 1} steps", fontsize=10)
+    ax.set_title(title or outcome_title(tr), fontsize=10)
 
 
-def plot_trajectories(trajectories: list[Trajectory], detect_km: float, out_dir: Path, prefix: str) -> list[Path]:
-    """One PNG per episode; returns the paths written."""
+def safe_name(text: str) -> str:
+    """`text` as one file-name component: a policy path such as runs/quickstart__s1 becomes runs_quickstart__s1."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "unnamed"
+
+
+def outcome_title(tr: Trajectory) -> str:
+    return f"{Outcome(tr.outcome).name.lower()} after {len(tr.ufv_xy) - 1} steps"
+
+
+def plot_trajectories(trajectories: list[Trajectory], detect_km: float, out_dir: Path, prefix: str,
+                      title: str = "") -> list[Path]:
+    """One PNG per episode, named <prefix>-episode<k>.png (prefix made file-safe); returns the paths written.
+
+    `title` (e.g. "quickstart, policy pursuit") heads every picture, followed by the episode and its outcome.
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for k, tr in enumerate(trajectories):
         fig, ax = plt.subplots(figsize=(6, 6))
-        draw_trajectory(ax, tr, detect_km)
-        ax.legend(loc="upper right", fontsize=7)
-        path = out_dir / f"{prefix}-episode{k:03d}.png"
+        draw_trajectory(ax, tr, detect_km, f"{title}, episode {k}: {outcome_title(tr)}" if title else "")
+        ax.legend(loc="upper right", fontsize=8)
+        path = out_dir / f"{safe_name(prefix)}-episode{k:03d}.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
         paths.append(path)

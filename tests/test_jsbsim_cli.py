@@ -26,7 +26,8 @@ def test_evaluate_jsbsim_has_the_kinematic_keys_plus_realtime_factor(capsys: pyt
     jsb = run_json(capsys, [*common, "--backend", "jsbsim"])
     assert set(jsb) == set(kin) | {"realtime_factor"}
     assert jsb["backend"] == "jsbsim" and jsb["episodes"] == 2
-    assert jsb["realtime_factor"] > 100.0  # 2 episodes x 360 s flown much faster than real time
+    flown_s = 2 * 360.0  # 2 episodes of one 0.1 h step: the simulated time, a count, not a clock reading
+    assert jsb["realtime_factor"] == pytest.approx(flown_s / jsb["wall_s"], rel=1e-3, abs=0.1)
 
 
 def test_fly_writes_a_log_per_searcher_and_a_picture(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:

@@ -44,7 +44,7 @@ def test_training_switches_stage_restarts_E_and_keeps_W(tmp_path, monkeypatch):
     monkeypatch.setattr(Tables, "reset_expected", spy)
     trainer = Trainer(mission, tmp_path / "run")
     summary = trainer.run()
-    assert summary["episodes"] == 300 and len(summary["blocks"]) == 3
+    assert summary.episodes == 300 and len(summary.block_success) == 3
     assert len(resets) == 1
     chunks_done, e_before, w_before = resets[0]
     assert chunks_done == 1 and e_before > 0  # after stage 1's only chunk, E had been used

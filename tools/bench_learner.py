@@ -34,7 +34,7 @@ def child(mission_name: str, episodes: int, overrides: list[str]) -> dict:
     mission = mission_mod.load(mission_name, tuple(overrides))
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run()
+        summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run().to_dict()
         total = time.perf_counter() - start
         ckpt = Path(tmp) / "run" / checkpoint.FILENAME
         summary.update(checkpoint_mb=round(checkpoint.size(ckpt) / 1e6, 2),

@@ -1,33 +1,78 @@
-"""What every episode-running command shares: --seed/--episodes/--json/--quiet/--set and output."""
+"""What every episode-running command shares: --seed/--episodes/--json/--quiet/--set, validation and output."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.errors import Interrupted
 from aerosurv_fdm.mission import Mission
 
 RUNS_DIR = Path("runs")
 
 
+def _whole(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+
+
+def positive_int(text: str) -> int:
+    """argparse type of a count that must be at least 1 (episodes): rejected before anything runs."""
+    value = _whole(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """argparse type of a count where 0 means none (pictures, flights)."""
+    value = _whole(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {value}")
+    return value
+
+
+def seed_value(text: str) -> int:
+    """argparse type of a root seed (numpy's SeedSequence takes no negative numbers)."""
+    value = _whole(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is 0 or more, got {value}")
+    return value
+
+
+def add_seed_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=seed_value, default=None, help="root seed (default: the mission's seed)")
+
+
+def add_output_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def add_mission_argument(p: argparse.ArgumentParser, optional: bool = False) -> None:
+    """MISSION: required, or (optional) defaulting to the quick start's preset."""
+    what = "mission YAML file or preset name (paper-cond2, ...; see the README's missions table)"
     p.add_argument("mission", nargs="?" if optional else None, default=None,
-                   help="mission YAML file or preset name (default: missions/quickstart.yaml)")
+                   help=f"{what}; default: {mission_mod.DEFAULT_MISSION.stem}" if optional else what)
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a mission field, e.g. --set ufv.far_field=continuous (repeatable)")
 
 
 def add_episode_options(p: argparse.ArgumentParser, episodes: int | None) -> None:
     """The options of every command that runs episodes."""
-    p.add_argument("--seed", type=int, default=None, help="root seed (default: the mission's seed)")
+    add_seed_option(p)
     default = f"default {episodes}" if episodes is not None else "default: the mission's plan"
-    p.add_argument("--episodes", type=int, default=episodes, help=f"episodes to run ({default})")
-    p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--episodes", type=positive_int, default=episodes, help=f"episodes to run ({default})")
+    add_output_options(p)
 
 
 def load_mission(args: argparse.Namespace) -> Mission:
@@ -48,14 +93,41 @@ def emit(args: argparse.Namespace, result: dict[str, Any], text: str) -> None:
         print(text)
 
 
-def rates_table(rows: dict[str, dict[str, Any]]) -> str:
-    """A readable table of outcome rates, one row per policy or backend."""
-    cols = ("success_rate", "reached_rate", "escaped_rate", "timeout_rate", "mean_steps", "episodes_per_s")
-    head = f"{'':<12}" + "".join(f"{c.replace('_rate', ''):>15}" for c in cols)
-    lines = [head]
+def plural(n: int, word: str) -> str:
+    """'1 episode', '2 episodes'."""
+    return f"{n:,} {word}" if n == 1 else f"{n:,} {word}s"
+
+
+RATE_COLUMNS = (("success", "success_rate"), ("reached", "reached_rate"), ("escaped", "escaped_rate"),
+                ("timeout", "timeout_rate"), ("mean steps", "mean_steps"), ("episodes/s", "episodes_per_s"))
+
+
+def rates_table(rows: dict[str, dict[str, Any]], title: str) -> str:
+    """A titled table of outcome rates, one row per policy or backend; the name column fits the longest name."""
+    width = max(len("policy"), *(len(name) for name in rows))
+    lines = [title, f"{'policy':<{width}}" + "".join(f"{head:>12}" for head, _ in RATE_COLUMNS)]
     for name, r in rows.items():
-        cells = "".join(
-            f"{100 * r[c]:>14.2f}%" if c.endswith("_rate") else f"{r[c]:>15,.1f}" for c in cols
-        )
-        lines.append(f"{name:<12}{cells}")
+        cells = "".join(f"{100 * r[key]:>11.2f}%" if key.endswith("_rate") else f"{r[key]:>12,.1f}"
+                        for _, key in RATE_COLUMNS)
+        lines.append(f"{name:<{width}}{cells}")
     return "\n".join(lines)
+
+
+def resume_command(args: argparse.Namespace, run_dir: Path, *flags: str) -> str:
+    """The command line the user typed, pinned to its run folder and with `flags` added: how to continue it."""
+    words = ["aerosurv", *args.argv]
+    if getattr(args, "out", None) is None:
+        words += ["--out", str(run_dir)]
+    words += [f for f in flags if f not in words]
+    return shlex.join(words)
+
+
+@contextmanager
+def resumable(args: argparse.Namespace, run_dir: Path, *flags: str) -> Iterator[None]:
+    """Ctrl-C inside the block leaves a resumable run folder: tell the user the command that continues it."""
+    try:
+        yield
+    except KeyboardInterrupt as exc:
+        if isinstance(exc, Interrupted):
+            raise
+        raise Interrupted(resume_command(args, run_dir, *flags)) from None

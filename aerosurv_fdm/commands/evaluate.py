@@ -12,6 +12,8 @@ from aerosurv_fdm.commands.common import (
     add_mission_argument,
     emit,
     load_mission,
+    non_negative_int,
+    plural,
     rates_table,
     seed_of,
 )
@@ -29,7 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--backend", choices=BACKENDS, default="kinematic")
-    p.add_argument("--plot-episodes", type=int, default=0, metavar="K", help="write PNGs of the first K episodes")
+    p.add_argument("--plot-episodes", type=non_negative_int, default=0, metavar="K",
+                   help="write PNGs of the first K episodes")
     p.add_argument("--out", default=None, help="folder for pictures (default runs/<mission>-eval)")
     add_episode_options(p, episodes=1000)
     p.set_defaults(func=main)
@@ -49,14 +52,16 @@ def main(args: argparse.Namespace) -> int:
                **result.summary()}
     if args.backend == "jsbsim":  # simulated flight time / wall time, whole episodes (all searchers at once)
         summary["realtime_factor"] = round(float(result.steps.sum()) * mission.dt_h * 3600.0 / result.wall_s, 1)
-    text = rates_table({args.policy: summary})
+    text = rates_table({args.policy: summary}, f"mission {mission.name}, seed {seed}, "
+                       f"{plural(args.episodes, 'episode')}, {args.backend} world:")
     if args.plot_episodes:
         from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
 
         out = args.out or RUNS_DIR / f"{mission.name}-eval"
         paths = plot_trajectories(result.trajectories, mission.detection.radius_km,
-                                  Path(out), f"{args.backend}-{args.policy}")
+                                  Path(out), f"{args.backend}-{args.policy}",
+                                  title=f"{mission.name}, {args.backend}, policy {args.policy}")
         summary["plots"] = [str(p) for p in paths]
-        text += f"\n{len(paths)} trajectory pictures in {out}"
+        text += f"\n{plural(len(paths), 'trajectory picture')} in {out}"
     emit(args, summary, text)
     return 0

@@ -11,7 +11,7 @@ import json
 import logging
 from pathlib import Path
 
-from aerosurv_fdm.commands.common import add_mission_argument, load_mission
+from aerosurv_fdm.commands.common import add_mission_argument, add_seed_option, load_mission
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.session import make_pilot
@@ -29,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default="udpout:127.0.0.1:14560",
         help="the fleet's --pilot-link, seen from here (default udpout:127.0.0.1:14560)",
     )
-    p.add_argument("--seed", type=int, default=None, help="root seed (default: the mission's seed)")
+    add_seed_option(p)
     p.add_argument(
         "--signing-key", type=Path, default=None, metavar="FILE", help="sign commands with this key"
     )

@@ -1,78 +1,84 @@
-"""`aerosurv run [MISSION]`: the quick start's main job.
+"""`aerosurv run [MISSION]`: the quick start's main job, `pipeline.run_pipeline` on the command line.
 
 It trains the mission's policy (resuming a finished or interrupted run in the same folder), then
-evaluates it beside the three baselines on the same seeded episodes, draws a few of its episodes
-and prints a short summary.
+evaluates it beside the three baselines on the same seeded episodes, flies a few of them in JSBSim,
+draws a few and prints a short summary.
 """
 
 from __future__ import annotations
 
 import argparse
-from functools import partial
 from pathlib import Path
 
-from aerosurv_fdm.commands.common import add_mission_argument, emit, load_mission, rates_table
-from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
-from aerosurv_fdm.policies.baselines import BASELINES
+from aerosurv_fdm.commands.common import (
+    add_mission_argument,
+    add_output_options,
+    add_seed_option,
+    emit,
+    load_mission,
+    non_negative_int,
+    plural,
+    positive_int,
+    rates_table,
+    resumable,
+)
+from aerosurv_fdm.learn.trainer import default_run_dir, with_seed
+from aerosurv_fdm.pipeline import RunResult, run_pipeline
 from aerosurv_fdm.progress import Progress
-from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.backends import make_world
-from aerosurv_fdm.world.base import Outcome
-from aerosurv_fdm.world.episodes import draw_episodes, rng
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="train, evaluate and draw a mission (default: missions/quickstart.yaml)")
+    p = sub.add_parser("run", help="train, evaluate, fly and draw a mission (default: quickstart)")
     add_mission_argument(p, optional=True)
-    p.add_argument("--seed", type=int, default=None, help="root seed (default: the mission's seed)")
-    p.add_argument("--episodes", type=int, default=None, help="training episodes (default: the mission's plan)")
-    p.add_argument("--eval-episodes", type=int, default=5000, help="evaluation episodes per policy")
-    p.add_argument("--plot-episodes", type=int, default=3, metavar="K")
-    p.add_argument("--fly-episodes", type=int, default=2, help="of the evaluation episodes, fly this many in JSBSim")
+    add_seed_option(p)
+    p.add_argument("--episodes", type=positive_int, default=None,
+                   help="training episodes (default: the mission's plan)")
+    p.add_argument("--eval-episodes", type=positive_int, default=5000,
+                   help="evaluation episodes per policy (default 5000)")
+    p.add_argument("--plot-episodes", type=non_negative_int, default=3, metavar="K",
+                   help="draw the first K evaluation episodes of every policy (default 3)")
+    p.add_argument("--fly-episodes", type=non_negative_int, default=2,
+                   help="of the evaluation episodes, fly this many in JSBSim (default 2)")
     p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
-    p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_options(p)
     p.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
-    from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
-
     mission = with_seed(load_mission(args), args.seed)
     out = Path(args.out) if args.out else default_run_dir(mission)
     bar = Progress(args.episodes or mission.total_episodes, f"train {mission.name}", quiet=args.quiet)
-    trainer = Trainer(mission, out, episodes=args.episodes,
-                      progress=lambda done, total, s: bar.update(done, f"success {100 * s:5.1f}% (last block)"))
-    trained = trainer.run(resume=True)
+    with resumable(args, out):
+        result = run_pipeline(mission, out, episodes=args.episodes, eval_episodes=args.eval_episodes,
+                              plot_episodes=args.plot_episodes, fly_episodes=args.fly_episodes,
+                              progress=lambda done, total, s: bar.update(done, f"success {100 * s:5.1f}% (last block)"))
     bar.close()
-
-    policies = {"trained": trainer.policy(), **{n: cls(mission) for n, cls in BASELINES.items()}}
-    episodes = draw_episodes(rng(mission.seed + 1, "episodes"), args.eval_episodes)  # unseen by training
-    rows, pictures = {}, []
-    for name, policy in policies.items():
-        result = evaluate(partial(make_world, mission), policy, Sentinel.for_mission(mission), episodes,
-                          mission.seed + 1, record=args.plot_episodes)
-        rows[name] = result.summary()
-        pictures += plot_trajectories(result.trajectories, mission.detection.radius_km, out / "episodes", name)
-    flown = {}
-    if args.fly_episodes:
-        jsb = evaluate(partial(make_world, mission, "jsbsim"), policies["trained"], Sentinel.for_mission(mission),
-                       episodes.take(slice(0, args.fly_episodes)), mission.seed + 1, batch=1,
-                       record=args.fly_episodes)
-        flown = {"outcomes": [Outcome(o).name.lower() for o in jsb.outcomes], "steps": jsb.steps.tolist(),
-                 "wall_s": round(jsb.wall_s, 2)}
-        pictures += plot_trajectories(jsb.trajectories, mission.detection.radius_km, out / "episodes", "jsbsim")
-    blocks = trained["blocks"]
-    text = (f"mission {mission.name}, seed {mission.seed}: trained {trained['episodes']} episodes in "
-            f"{trained['wall_s']:.1f} s ({trained['trained_now']} now), eta = {trained['eta']:.4g}\n"
-            f"training success per block of {mission.training.block}: first {100 * blocks[0]:.1f} %, "
-            f"last {100 * blocks[-1]:.1f} %\n"
-            f"evaluation on {args.eval_episodes} new episodes (seed {mission.seed + 1}):\n{rates_table(rows)}\n"
-            + (f"JSBSim flights of the first {args.fly_episodes} (trained policy): {', '.join(flown['outcomes'])} "
-               f"in {flown['wall_s']} s\n" if flown else "")
-            + f"learning curve {out / 'learning_curve.png'}, {len(pictures)} trajectory pictures in "
-            f"{out / 'episodes'}")
-    emit(args, {"mission": mission.name, "seed": mission.seed, "training": trained, "evaluation": rows, "jsbsim": flown,
-                "out": str(out)}, text)
+    emit(args, result.to_dict(), summary_text(result))
     return 0
+
+
+def summary_text(result: RunResult) -> str:
+    """The run in a few lines: what training did, the evaluation table, the flights, where the pictures are."""
+    t = result.training
+    if t.trained_now:
+        training = (f"trained {plural(t.trained_now, 'episode')} in {t.wall_s:.2f} s "
+                    f"({t.episodes_per_s:,.0f} episodes/s)")
+        if t.trained_now < t.episodes:
+            training += f", continuing the {plural(t.episodes - t.trained_now, 'episode')} already in the folder"
+    else:
+        training = f"already complete ({plural(t.episodes, 'episode')}), nothing trained now"
+    blocks = t.block_success
+    lines = [f"mission {result.mission}, seed {result.seed}, run folder {result.run_dir}",
+             f"training: {training}; eta = {t.eta:.4g}",
+             f"training success per block: first {100 * blocks[0]:.1f} %, last {100 * blocks[-1]:.1f} %",
+             rates_table({name: ev.to_dict() for name, ev in result.evaluations.items()},
+                         f"evaluation on {plural(next(iter(result.evaluations.values())).episodes, 'new episode')} "
+                         f"of {result.mission} (seed {result.eval_seed}), kinematic world:")]
+    if result.flights is not None:
+        f = result.flights
+        lines.append(f"JSBSim, trained policy, the first {plural(f.episodes, 'evaluation episode')}: "
+                     f"{', '.join(f.outcome_names)} ({f.wall_s:.1f} s)")
+    where = f"{plural(len(result.pictures), 'trajectory picture')} in {result.run_dir / 'episodes'}"
+    curve = f"learning curve {result.learning_curve}; " if result.learning_curve else ""
+    lines.append(curve + where)
+    return "\n".join(lines)

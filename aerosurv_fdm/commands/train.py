@@ -10,8 +10,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from aerosurv_fdm.commands.common import add_episode_options, add_mission_argument, emit, load_mission
-from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
+from aerosurv_fdm.commands.common import (
+    add_episode_options,
+    add_mission_argument,
+    emit,
+    load_mission,
+    plural,
+    resumable,
+)
+from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir, with_seed
 from aerosurv_fdm.progress import Progress
 
 
@@ -39,11 +46,21 @@ def main(args: argparse.Namespace) -> int:
     trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
     if not args.quiet:
         print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
-    summary = trainer.run(resume=args.resume)
+    with resumable(args, run_dir, "--resume"):
+        summary = trainer.run(resume=args.resume)
     if bar is not None:
         bar.close()
-    blocks = ", ".join(f"{100 * s:.1f}" for s in summary["blocks"])
-    text = (f"{summary['episodes']} episodes in {run_dir} ({summary['trained_now']} now, "
-            f"{summary['episodes_per_s']} episodes/s)\nsuccess % per block: {blocks}")
-    emit(args, summary, text)
+    emit(args, summary.to_dict(), training_text(summary, mission.training.block))
     return 0
+
+
+def training_text(summary: TrainingSummary, block: int) -> str:
+    """What a training call did, in words, and the success rate per block."""
+    held = f"{summary.run_dir} holds {plural(summary.episodes, 'episode')}"
+    if summary.trained_now:
+        head = (f"trained {plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
+                f"({summary.episodes_per_s:,.0f} episodes/s); {held}")
+    else:
+        head = f"nothing to train: {held} already"
+    blocks = ", ".join(f"{100 * s:.1f}" for s in summary.block_success)
+    return f"{head}\nsuccess % per block of {block}: {blocks}"

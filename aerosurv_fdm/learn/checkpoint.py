@@ -116,15 +116,21 @@ def save(path: Path, grid: RbfGrid, tables: Tables, meta: dict[str, Any]) -> int
 
 
 def _open(path: Path) -> tuple[Any, dict[str, Any]]:
+    """The open archive and its metadata record; any file that is not one of ours is "not a checkpoint"."""
     if not path.is_file():
         raise CheckpointError(f"{path}: no checkpoint file")
+    not_ours = f"{path}: not a checkpoint (aerosurv train writes {FILENAME} into its run folder)"
+    if not zipfile.is_zipfile(path):
+        raise CheckpointError(not_ours)
     try:
         data = np.load(path, allow_pickle=False)
+        if "meta" not in data.files:
+            raise CheckpointError(not_ours)
         record = json.loads(bytes(data["meta"]).decode())
-    except _READ_ERRORS as exc:
-        raise CheckpointError(f"{path}: not a readable checkpoint ({exc})") from None
+    except _READ_ERRORS:
+        raise CheckpointError(f"{path}: a damaged or foreign archive, not a readable checkpoint") from None
     if not isinstance(record, dict) or record.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: not an {FORMAT} checkpoint")
+        raise CheckpointError(not_ours)
     if record.get("version") not in READABLE:
         raise CheckpointError(
             f"{path}: format version {record.get('version')}, this program reads {READABLE}"

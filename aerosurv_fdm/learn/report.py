@@ -24,7 +24,7 @@ def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
-    """Success rate per block against episodes (PNG), a dashed line where a new stage begins."""
+    """Every outcome's rate per block against episodes (PNG), a dotted line where a new stage begins."""
     if not rows:
         return
     import matplotlib
@@ -34,8 +34,11 @@ def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ends = [r["episode_end"] for r in rows]
-    ax.plot(ends, [100.0 * r["success_rate"] for r in rows], "o-", label="success")
-    ax.plot(ends, [100.0 * r["reached_rate"] for r in rows], "s--", ms=3, label="UFV reached destination")
+    ax.plot(ends, [100.0 * r["success_rate"] for r in rows], "o-", label="success (UFV detected)")
+    ax.plot(ends, [100.0 * r["reached_rate"] for r in rows], "s--", ms=3, label="UFV reached its destination")
+    ax.plot(ends, [100.0 * r["escaped_rate"] for r in rows], "v--", ms=3, label="UFV left the area")
+    if any(r["timeout_rate"] > 0 for r in rows):
+        ax.plot(ends, [100.0 * r["timeout_rate"] for r in rows], "x:", ms=3, label="time limit")
     for prev, row in zip(rows, rows[1:]):
         if row["stage"] != prev["stage"]:
             ax.axvline(prev["episode_end"], color="grey", ls=":", lw=1)
@@ -44,7 +47,7 @@ def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
     ax.set_title(title)
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from aerosurv_fdm import mission as mission_io
+from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import checkpoint, curriculum
 from aerosurv_fdm.learn.boltzmann import temperatures
@@ -33,6 +34,34 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
 OUTCOMES = (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED, Outcome.TIMEOUT)
+
+
+@dataclass(frozen=True)
+class TrainingSummary:
+    """What a call of `Trainer.run` did: the run folder's size, this call's share, the learning curve."""
+
+    run_dir: Path
+    episodes: int  # episodes the run folder holds now
+    trained_now: int  # of those, trained by this call (0: the run was already complete)
+    block_success: tuple[float, ...]  # success rate per metrics block, first to last
+    wall_s: float
+    cpu_s: float
+    eta: float  # the learning rate used
+
+    @property
+    def final_success_rate(self) -> float | None:
+        return self.block_success[-1] if self.block_success else None
+
+    @property
+    def episodes_per_s(self) -> float | None:
+        """Training speed of this call (None when it trained nothing)."""
+        return round(self.trained_now / self.wall_s, 1) if self.trained_now and self.wall_s > 0 else None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form (`--json`)."""
+        return {"episodes": self.episodes, "trained_now": self.trained_now, "blocks": list(self.block_success),
+                "final_success_rate": self.final_success_rate, "wall_s": self.wall_s, "cpu_s": self.cpu_s,
+                "episodes_per_s": self.episodes_per_s, "eta": self.eta, "run_dir": str(self.run_dir)}
 
 
 class RunError(AerosurvError):
@@ -81,9 +110,11 @@ class Trainer:
         self.grid.require_memory()
         self.eta = learning_rate(mission, self.grid)
 
-    def run(self, resume: bool = False) -> dict[str, Any]:
+    def run(self, resume: bool = False) -> TrainingSummary:
         """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
         ckpt = self.run_dir / checkpoint.FILENAME
+        if resume and ckpt.exists():
+            self._check_same_mission()
         gen_ep, gen_pol = rng(self.mission.seed, "episodes"), rng(self.mission.seed, "policy")
         rows: list[dict[str, Any]] = []
         done = 0
@@ -111,12 +142,28 @@ class Trainer:
         trained = self._train(tables, plan, done, total, rows, gen_ep, gen_pol, ckpt)
         wall, cpu = time.perf_counter() - started, time.process_time() - cpu
         write_metrics(self.run_dir / "metrics.csv", rows)
-        plot_curve(self.run_dir / "learning_curve.png", rows, self.mission.name)
-        return {"episodes": total, "trained_now": trained, "blocks": [r["success_rate"] for r in rows],
-                "final_success_rate": rows[-1]["success_rate"] if rows else None,
-                "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
-                "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
-                "eta": self.eta, "run_dir": str(self.run_dir)}
+        m = self.mission
+        plot_curve(self.run_dir / "learning_curve.png", rows,
+                   f"{m.name}, seed {m.seed}: outcomes per block of {m.training.block}")
+        return TrainingSummary(run_dir=self.run_dir, episodes=total, trained_now=trained,
+                               block_success=tuple(r["success_rate"] for r in rows), wall_s=round(wall, 3),
+                               cpu_s=round(cpu, 3), eta=self.eta)
+
+    def _check_same_mission(self) -> None:
+        """A resumed run continues the mission it began with; only how far it goes (--episodes) may change.
+
+        The jsbsim and mavlink sections are free: they do not touch training.
+        """
+        saved_path = self.run_dir / "mission.yaml"
+        if not saved_path.is_file():
+            return
+        saved = mission_io.load(saved_path)
+        differ = _differences(saved.to_dict(), self.mission.to_dict(), skip=("jsbsim", "mavlink"))
+        if differ:
+            shown = ", ".join(differ[:4]) + (f" and {len(differ) - 4} more" if len(differ) > 4 else "")
+            raise RunError(f"{self.run_dir} holds a run of mission '{saved.name}' (seed {saved.seed}); it cannot "
+                           f"be resumed as mission '{self.mission.name}' (seed {self.mission.seed}): {shown} "
+                           "differ. Choose another --out (or change only --episodes)")
 
     def policy(self, greedy: bool = False) -> RbfPolicy:
         """The trained policy from the in-memory tables (after `run`; no checkpoint replay needed)."""
@@ -141,12 +188,13 @@ class Trainer:
             if chunk.new_stage:
                 tables.reset_expected()
             t0 = time.perf_counter()
-            log_s, log_a, log_step, logged = train_chunk(tables.w, tables.e_sum, tables.e_cnt,
-                        truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
-                        truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
-                        self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
-                        temps, uniforms, grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box,
-                        self.eta, lr.gamma, *scratch, *log_buffers)
+            with deferred_interrupt():  # Ctrl-C between chunks, never inside numba's boxing of the result
+                log_s, log_a, log_step, logged = train_chunk(tables.w, tables.e_sum, tables.e_cnt,
+                            truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
+                            truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
+                            self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
+                            temps, uniforms, grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box,
+                            self.eta, lr.gamma, *scratch, *log_buffers)
             tables.record(log_s[:logged], log_a[:logged], log_step[:logged])
             log_buffers = (log_s, log_a, log_step)
             block.add(truth.t, truth.outcome, time.perf_counter() - t0)
@@ -163,6 +211,20 @@ class Trainer:
                 if self.progress is not None:
                     self.progress(chunk.stop, total, rows[-1]["success_rate"])
         return trained
+
+
+def _differences(a: dict[str, Any], b: dict[str, Any], skip: tuple[str, ...] = (), prefix: str = "") -> list[str]:
+    """Dotted paths of the fields where two mission dicts differ."""
+    out: list[str] = []
+    for key in sorted(set(a) | set(b)):
+        if key in skip:
+            continue
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += _differences(va, vb, prefix=f"{prefix}{key}.")
+        elif va != vb:
+            out.append(f"{prefix}{key}")
+    return out
 
 
 def with_seed(mission: Mission, seed: int | None) -> Mission:

@@ -1,0 +1,57 @@
+"""The typed results the library hands back: attributes to read, `to_dict()` for JSON."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from aerosurv_fdm.evaluate import EvalResult, Trajectory
+from aerosurv_fdm.world.base import Outcome
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """How one policy did on a set of seeded episodes of one mission and backend."""
+
+    mission: str
+    policy: str
+    backend: str
+    seed: int
+    episodes: int
+    success_rate: float  # the UFV was detected
+    reached_rate: float  # it reached its destination
+    escaped_rate: float  # it left the area
+    timeout_rate: float  # the time limit (or the episode cap) ended the episode
+    mean_steps: float
+    wall_s: float
+    outcomes: np.ndarray = field(repr=False)  # (episodes,) Outcome codes, in episode order
+    steps: np.ndarray = field(repr=False)  # (episodes,) decision steps taken
+    trajectories: tuple[Trajectory, ...] = field(default=(), repr=False)  # the first recorded episodes
+
+    @classmethod
+    def of(cls, result: EvalResult, mission: str, policy: str, backend: str, seed: int) -> Evaluation:
+        rates = result.rates()
+        return cls(mission=mission, policy=policy, backend=backend, seed=seed, episodes=len(result.outcomes),
+                   success_rate=rates["success_rate"], reached_rate=rates["reached_rate"],
+                   escaped_rate=rates["escaped_rate"], timeout_rate=rates["timeout_rate"],
+                   mean_steps=float(result.steps.mean()) if len(result.steps) else 0.0, wall_s=result.wall_s,
+                   outcomes=result.outcomes, steps=result.steps, trajectories=tuple(result.trajectories))
+
+    @property
+    def episodes_per_s(self) -> float:
+        return self.episodes / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def outcome_names(self) -> list[str]:
+        """'success', 'reached', ... per episode."""
+        return [Outcome(int(o)).name.lower() for o in self.outcomes]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of `aerosurv evaluate --json`."""
+        return {"mission": self.mission, "policy": self.policy, "backend": self.backend, "seed": self.seed,
+                "episodes": self.episodes, "success_rate": self.success_rate, "reached_rate": self.reached_rate,
+                "escaped_rate": self.escaped_rate, "timeout_rate": self.timeout_rate,
+                "mean_steps": self.mean_steps, "wall_s": round(self.wall_s, 4),
+                "episodes_per_s": round(self.episodes_per_s, 1)}
