@@ -140,7 +140,7 @@ def test_resume_with_another_mission_is_refused_naming_both(smoke_run, tmp_path,
     code = main(["train", "smoke", "--set", "name=smoke-flat", "--set",
                  "training.curriculum=[{radius_km: 300, episodes: 300}]", "--resume", "--out", str(run)])
     err = capsys.readouterr().err
-    assert code == 2 and "'smoke'" in err and "'smoke-flat'" in err and "training.curriculum" in err
+    assert code == 2 and "'smoke'" in err and "'smoke-flat'" in err and "name, training.curriculum differ" in err
     assert (run / "mission.yaml").read_text() == saved
 
 
@@ -184,7 +184,7 @@ def test_summary_texts_are_plain(smoke_run, tmp_path, capsys):
     """Defect 12: 'trained 20000 episodes in 0.0 s (0 now)', '0.0 episodes/s', '1 episodes', a misaligned table."""
     assert main(["train", "smoke", "--out", str(smoke_run), "--resume"]) == 0
     out = capsys.readouterr().out
-    assert f"\nnothing to train: {smoke_run} holds 300 episodes already\n" in out and "episodes/s" not in out
+    assert f"\npsev: nothing to train, {smoke_run} holds 300 episodes already\n" in out and "episodes/s" not in out
     assert main(["evaluate", "smoke", "--policy", str(smoke_run), "--episodes", "1", "--seed", "4"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0] == "mission smoke, seed 4, 1 episode, kinematic world:"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +46,9 @@ class TrainingSummary:
     block_success: tuple[float, ...]  # success rate per metrics block, first to last
     wall_s: float
     cpu_s: float
-    eta: float  # the learning rate used
+    learner: str = "psev"
+    eta: float | None = None  # PSw/EV's learning rate
+    details: dict[str, Any] = field(default_factory=dict)  # learner-specific figures for --json (device, ...)
 
     @property
     def final_success_rate(self) -> float | None:
@@ -59,9 +61,11 @@ class TrainingSummary:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (`--json`)."""
-        return {"episodes": self.episodes, "trained_now": self.trained_now, "blocks": list(self.block_success),
-                "final_success_rate": self.final_success_rate, "wall_s": self.wall_s, "cpu_s": self.cpu_s,
-                "episodes_per_s": self.episodes_per_s, "eta": self.eta, "run_dir": str(self.run_dir)}
+        eta = {} if self.eta is None else {"eta": self.eta}
+        return {"learner": self.learner, "episodes": self.episodes, "trained_now": self.trained_now,
+                "blocks": list(self.block_success), "final_success_rate": self.final_success_rate,
+                "wall_s": self.wall_s, "cpu_s": self.cpu_s, "episodes_per_s": self.episodes_per_s, **eta,
+                **self.details, "run_dir": str(self.run_dir)}
 
 
 class RunError(AerosurvError):
@@ -114,7 +118,7 @@ class Trainer:
         """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
         ckpt = self.run_dir / checkpoint.FILENAME
         if resume and ckpt.exists():
-            self._check_same_mission()
+            check_same_mission(self.run_dir, self.mission)
         gen_ep, gen_pol = rng(self.mission.seed, "episodes"), rng(self.mission.seed, "policy")
         rows: list[dict[str, Any]] = []
         done = 0
@@ -149,21 +153,6 @@ class Trainer:
                                block_success=tuple(r["success_rate"] for r in rows), wall_s=round(wall, 3),
                                cpu_s=round(cpu, 3), eta=self.eta)
 
-    def _check_same_mission(self) -> None:
-        """A resumed run continues the mission it began with; only how far it goes (--episodes) may change.
-
-        The jsbsim and mavlink sections are free: they do not touch training.
-        """
-        saved_path = self.run_dir / "mission.yaml"
-        if not saved_path.is_file():
-            return
-        saved = mission_io.load(saved_path)
-        differ = _differences(saved.to_dict(), self.mission.to_dict(), skip=("jsbsim", "mavlink"))
-        if differ:
-            shown = ", ".join(differ[:4]) + (f" and {len(differ) - 4} more" if len(differ) > 4 else "")
-            raise RunError(f"{self.run_dir} holds a run of mission '{saved.name}' (seed {saved.seed}); it cannot "
-                           f"be resumed as mission '{self.mission.name}' (seed {self.mission.seed}): {shown} "
-                           "differ. Choose another --out (or change only --episodes)")
 
     def policy(self, greedy: bool = False) -> RbfPolicy:
         """The trained policy from the in-memory tables (after `run`; no checkpoint replay needed)."""
@@ -211,6 +200,25 @@ class Trainer:
                 if self.progress is not None:
                     self.progress(chunk.stop, total, rows[-1]["success_rate"])
         return trained
+
+
+def check_same_mission(run_dir: Path, mission: Mission) -> None:
+    """A resumed run continues the mission it began with (any learner); only how far it goes may change.
+
+    The jsbsim and mavlink sections are free: they do not touch training.
+    """
+    saved_path = run_dir / "mission.yaml"
+    if not saved_path.is_file():
+        return
+    saved = mission_io.load(saved_path)
+    differ = _differences(saved.to_dict(), mission.to_dict(), skip=("jsbsim", "mavlink"))
+    if differ:
+        shown = ", ".join(differ[:4]) + (f" and {len(differ) - 4} more" if len(differ) > 4 else "")
+        asked = ("with other settings" if (saved.name, saved.seed) == (mission.name, mission.seed)
+                 else f"as mission '{mission.name}' (seed {mission.seed})")
+        raise RunError(f"{run_dir} holds a run of mission '{saved.name}' (seed {saved.seed}); it cannot be "
+                       f"resumed {asked}: {shown} differ{'s' if len(differ) == 1 else ''}. "
+                       "Choose another --out (or change only --episodes)")
 
 
 def _differences(a: dict[str, Any], b: dict[str, Any], skip: tuple[str, ...] = (), prefix: str = "") -> list[str]:
