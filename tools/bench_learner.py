@@ -36,7 +36,7 @@ def child(mission_name: str, episodes: int, overrides: list[str]) -> dict:
     mission = mission_mod.load(mission_name, tuple(overrides))
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run()
+        summary = Trainer(mission, Path(tmp) / "run", episodes=episodes).run().to_dict()
         total = time.perf_counter() - start
         ckpt = Path(tmp) / "run" / checkpoint.FILENAME
         with (Path(tmp) / "run" / "metrics.csv").open() as f:

@@ -11,9 +11,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from aerosurv_fdm.commands.common import add_episode_options, add_mission_argument, emit, load_mission
+from aerosurv_fdm.commands.common import (
+    add_episode_options,
+    add_mission_argument,
+    emit,
+    load_mission,
+    plural,
+    resumable,
+)
 from aerosurv_fdm.learn.mappo_config import DEVICES
-from aerosurv_fdm.learn.trainer import Trainer, default_run_dir, with_seed
+from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir, with_seed
 from aerosurv_fdm.progress import Progress
 
 LEARNERS = ("psev", "mappo")
@@ -55,13 +62,23 @@ def main(args: argparse.Namespace) -> int:
         trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
         if not args.quiet:
             print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
-    summary = trainer.run(resume=args.resume)
+    with resumable(args, run_dir, "--resume"):
+        summary = trainer.run(resume=args.resume)
     if bar is not None:
         bar.close()
-    blocks = [f"{100 * s:.1f}" for s in summary["blocks"]]
+    emit(args, summary.to_dict(), training_text(summary))
+    return 0
+
+
+def training_text(summary: TrainingSummary) -> str:
+    """What a training call did, in words, and the success rate per block (long runs: both ends)."""
+    held = f"{summary.run_dir} holds {plural(summary.episodes, 'episode')}"
+    if summary.trained_now:
+        head = (f"{summary.learner}: trained {plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
+                f"({summary.episodes_per_s:,.0f} episodes/s); {held}")
+    else:
+        head = f"{summary.learner}: nothing to train, {held} already"
+    blocks = [f"{100 * s:.1f}" for s in summary.block_success]
     if len(blocks) > 30:
         blocks = [*blocks[:5], "...", *blocks[-5:], f"({len(blocks)} blocks)"]
-    text = (f"{mission.training.learner}: {summary['episodes']} episodes in {run_dir} ({summary['trained_now']} now, "
-            f"{summary['episodes_per_s']} episodes/s)\nsuccess % per block: {', '.join(blocks)}")
-    emit(args, summary, text)
-    return 0
+    return f"{head}\nsuccess % per block: {', '.join(blocks)}"
