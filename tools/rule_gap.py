@@ -47,7 +47,7 @@ def gaps(record: dict) -> list[dict]:
             d = paired_difference(jsb[ok] == Outcome.SUCCESS, kin[ok] == Outcome.SUCCESS)
             rows.append({"rule": rule, "turn": turn, "kinematic_success": float(np.mean(kin == Outcome.SUCCESS)),
                          "jsbsim_success": float(np.mean(jsb == Outcome.SUCCESS)),
-                         "diff_points": [round(100 * x, 2) for x in d]})
+                         "diff_points": [round(100 * x, 2) for x in d], "same_outcome": float(np.mean(kin == jsb))})
     return rows
 
 
@@ -63,12 +63,14 @@ def main(argv: list[str] | None = None) -> int:
         if not args.json:
             print(f"\n{record['mission']} {' '.join(record['overrides'])} policy {record['policy']} "
                   f"({record['episodes']} episodes, seed {record['seed']}); JSBSim flown with the mission's rule")
-            print("| kinematic rule | turns | kinematic success | JSBSim success | JSBSim - kinematic (points) |")
-            print("|---|---|---|---|---|")
+            print("| kinematic rule | turns | kinematic success | JSBSim success | JSBSim - kinematic (points) | "
+                  "same outcome |")
+            print("|---|---|---|---|---|---|")
             for r in rows:
                 lo, hi = r["diff_points"][1:]
                 print(f"| {r['rule']} | {r['turn']} | {100 * r['kinematic_success']:.1f} % | "
-                      f"{100 * r['jsbsim_success']:.1f} % | {r['diff_points'][0]:+.1f} [{lo:+.1f}, {hi:+.1f}] |")
+                      f"{100 * r['jsbsim_success']:.1f} % | {r['diff_points'][0]:+.1f} [{lo:+.1f}, {hi:+.1f}] | "
+                      f"{100 * r['same_outcome']:.1f} % |")
     if args.json:
         print(json.dumps(out))
     return 0
