@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from functools import partial
+import sys
 from pathlib import Path
 
+from aerosurv_fdm import evaluate, parallel
 from aerosurv_fdm.commands.common import (
     RUNS_DIR,
     add_episode_options,
@@ -15,11 +16,9 @@ from aerosurv_fdm.commands.common import (
     rates_table,
     seed_of,
 )
-from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.progress import Progress
-from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.backends import BACKENDS, make_world
+from aerosurv_fdm.world.backends import BACKENDS
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 
 
@@ -32,24 +31,38 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot-episodes", type=int, default=0, metavar="K", help="write PNGs of the first K episodes")
     p.add_argument("--out", default=None, help="folder for pictures (default runs/<mission>-eval)")
     add_episode_options(p, episodes=1000)
+    parallel.add_arguments(p)
+    p.add_argument("--chunk", type=parallel.positive_int, default=None, metavar="K",
+                   help="episodes per Ray task (default: the fewest that keep Ray's overhead under 5 %%)")
     p.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
     seed = seed_of(args, mission)
+    workers = parallel.workers_of(args)
     policy = make_policy(args.policy, mission, greedy=args.greedy)
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
+    task = evaluate.EvalTask(mission, args.backend, policy, episodes, seed, record=args.plot_episodes)
     progress = Progress(args.episodes, f"evaluate {args.policy}", quiet=args.quiet)
-    result = evaluate(partial(make_world, mission, args.backend), policy, Sentinel.for_mission(mission),
-                      episodes, seed, record=args.plot_episodes, progress=progress,
-                      batch=100_000 if args.backend == "kinematic" else 1)
-    progress.close()
+    try:
+        result, runner = evaluate.run(task, workers, args.chunk, progress)
+    finally:
+        progress.close()
     summary = {"mission": mission.name, "policy": args.policy, "backend": args.backend, "seed": seed,
                **result.summary()}
     if args.backend == "jsbsim":  # simulated flight time / wall time, whole episodes (all searchers at once)
         summary["realtime_factor"] = round(float(result.steps.sum()) * mission.dt_h * 3600.0 / result.wall_s, 1)
+    if result.errors:
+        summary["flight_errors"] = {str(i): msg for i, msg in result.errors.items()}
+    if workers.uses_ray:
+        summary["ray"] = {"workers": workers.count, "address": workers.address or "local",
+                          "startup_s": round(runner.startup_s, 3), **runner.placement.summary()}
     text = rates_table({args.policy: summary})
+    if result.errors:
+        first = min(result.errors)
+        print(f"{len(result.errors)} episodes stopped by a flight error (counted as flight_error); "
+              f"episode {first}: {result.errors[first]}", file=sys.stderr)
     if args.plot_episodes:
         from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
 

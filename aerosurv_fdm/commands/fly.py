@@ -3,16 +3,21 @@
 Why: the sim-to-sim numbers say how often the outcome changes; this shows one flight in detail. Per
 episode it writes a CSV per searcher (time, lat, lon, alt, TAS, track, bank at every sample) and a
 PNG with the JSBSim tracks drawn over the kinematic model's tracks for the same episode and policy.
+The episodes run through evaluate() (in-process, or on Ray workers with --workers N); the files are
+written here, in episode order, as each episode comes back.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from aerosurv_fdm import parallel
 from aerosurv_fdm.commands.common import (
     RUNS_DIR,
     add_episode_options,
@@ -21,14 +26,13 @@ from aerosurv_fdm.commands.common import (
     load_mission,
     seed_of,
 )
-from aerosurv_fdm.evaluate import Trajectory, evaluate
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.evaluate import EvalResult, EvalTask, Trajectory, evaluate, outcome_name, stream
 from aerosurv_fdm.mavlink import session as mavlink_session
-from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies.resolve import make_policy
+from aerosurv_fdm.recorders import FlightLog
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.base import Episodes, Outcome
-from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
-from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
 CSV_FIELDS = ("t_s", "lat_deg", "lon_deg", "alt_m", "tas_ms", "track_true_deg", "roll_deg", "x_km", "y_km")
@@ -41,42 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--out", default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)
+    parallel.add_arguments(p)
     mavlink_session.add_arguments(p)
     p.set_defaults(func=main)
-
-
-def fly_episode(mission: Mission, policy_spec: str, greedy: bool, episode: Episodes, seed: int
-                ) -> tuple[JsbsimWorld, list[list[dict]], list[np.ndarray]]:
-    """One JSBSim episode: the world at its end, per-searcher sample rows, and the UFV per sample."""
-    policy = make_policy(policy_spec, mission, greedy=greedy)
-    sentinel = Sentinel.for_mission(mission)
-    world = JsbsimWorld(mission)
-    truth = world.reset(episode)
-    n = truth.searcher_xy.shape[1]
-    rows: list[list[dict]] = [[] for _ in range(n)]
-    ufv: list[np.ndarray] = [truth.ufv_xy[0].copy()]
-
-    def log(w: JsbsimWorld) -> None:
-        for i in range(n):
-            state = w.flight_state(0, i)
-            state["t_s"] = w.time_s
-            rows[i].append(state)
-
-    log(world)
-    world.on_sample = log
-    while truth.running.any():
-        truth = world.step(policy.act(sentinel.observe(truth), decision_uniforms(seed, episode.index, truth.t, n)))
-        ufv.append(truth.ufv_xy[0].copy())
-    return world, rows, ufv
-
-
-def kinematic_episode(mission: Mission, policy_spec: str, greedy: bool, episode: Episodes, seed: int
-                      ) -> Trajectory:
-    """The same episode and policy on the kinematic model, recorded per decision step."""
-    policy = make_policy(policy_spec, mission, greedy=greedy)
-    result = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episode,
-                      seed, record=1)
-    return result.trajectories[0]
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
@@ -87,8 +58,7 @@ def write_csv(path: Path, rows: list[dict]) -> None:
             w.writerow([f"{r[k]:.7f}" if k in ("lat_deg", "lon_deg") else f"{r[k]:.3f}" for k in CSV_FIELDS])
 
 
-def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarray], outcome: int,
-         detect_km: float) -> None:
+def draw(path: Path, kin: Trajectory, rows: list[list[dict]], jsb: Trajectory, detect_km: float) -> None:
     """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision)."""
     import matplotlib
 
@@ -109,39 +79,67 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarr
         ax.add_patch(plt.Circle(tuple(xy[-1]), detect_km, fill=False, color=c, ls=":", lw=0.8))
     ax.plot(kin.ufv_xy[:, 0], kin.ufv_xy[:, 1], "--^", color="tab:red", ms=3, lw=1.0, alpha=0.6,
             label="UFV kinematic")
-    u = np.array(ufv)
+    u = jsb.ufv_xy
     ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.set_title(f"JSBSim: {Outcome(outcome).name.lower()} after {len(u) - 1} steps; kinematic: "
-                 f"{Outcome(kin.outcome).name.lower()} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
+    ax.set_title(f"JSBSim: {outcome_name(jsb.outcome)} after {len(u) - 1} steps; kinematic: "
+                 f"{outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
     ax.legend(loc="upper right", fontsize=6)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
+def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km: float) -> list[Path]:
+    """One flown episode's files: a CSV per searcher and the JSBSim-over-kinematic picture (none if the
+    aircraft could not even be trimmed)."""
+    if not jsb.trajectories:
+        return []
+    rows = jsb.records[0]
+    files = []
+    for i, track in enumerate(rows):
+        files.append(out / f"episode{e:03d}-searcher{i + 1}.csv")
+        write_csv(files[-1], track)
+    files.append(out / f"episode{e:03d}-jsbsim-vs-kinematic.png")
+    draw(files[-1], kin, rows, jsb.trajectories[0], detect_km)
+    return files
+
+
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
     seed = seed_of(args, mission)
+    workers = parallel.workers_of(args)
     if mavlink_session.wants_mavlink(args):
+        if workers.uses_ray:
+            raise AerosurvError("--workers N > 1 flies plain JSBSim episodes only: a MAVLink session (--gcs, "
+                                "--guidance, --tlog, --speed, --pilot-link, ...) stays one process")
         emit(args, *mavlink_session.run_command(args, mission, seed))
         return 0
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
     out.mkdir(parents=True, exist_ok=True)
+    policy = make_policy(args.policy, mission, greedy=args.greedy)
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
+    kinematic = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes, seed,
+                         record=args.episodes)
+    task = EvalTask(mission, "jsbsim", policy, episodes, seed, record=args.episodes, recorder=FlightLog)
     flown = []
-    for e in range(args.episodes):
-        one = episodes.take(slice(e, e + 1))
-        world, rows, ufv = fly_episode(mission, args.policy, args.greedy, one, seed)
-        kin = kinematic_episode(mission, args.policy, args.greedy, one, seed)
-        files = []
-        for i, track in enumerate(rows):
-            files.append(out / f"episode{e:03d}-searcher{i + 1}.csv")
-            write_csv(files[-1], track)
-        files.append(out / f"episode{e:03d}-jsbsim-vs-kinematic.png")
-        draw(files[-1], kin, rows, ufv, int(world.truth.outcome[0]), mission.detection.radius_km)
-        flown.append({"episode": e, "outcome": Outcome(int(world.truth.outcome[0])).name.lower(),
-                      "steps": int(world.truth.t[0]), "kinematic_outcome": Outcome(kin.outcome).name.lower(),
-                      "kinematic_steps": len(kin.ufv_xy) - 1, "files": [str(f) for f in files]})
-    text = "\n".join(f"episode {f['episode']}: JSBSim {f['outcome']} after {f['steps']} steps, kinematic "
-                     f"{f['kinematic_outcome']} after {f['kinematic_steps']}; files in {out}" for f in flown)
-    emit(args, {"mission": mission.name, "policy": args.policy, "seed": seed, "episodes": flown}, text)
+    with parallel.Runner(workers) as runner:
+        for e, jsb in enumerate(stream(task, runner, chunk=1)):
+            kin = kinematic.trajectories[e]
+            files = write_episode(out, e, kin, jsb, mission.detection.radius_km)
+            flown.append({"episode": e, "outcome": outcome_name(int(jsb.outcomes[0])), "steps": int(jsb.steps[0]),
+                          "kinematic_outcome": outcome_name(kin.outcome), "kinematic_steps": len(kin.ufv_xy) - 1,
+                          "files": [str(f) for f in files]})
+            if jsb.errors:
+                flown[-1]["error"] = next(iter(jsb.errors.values()))
+            if not args.quiet:
+                print(f"episode {e + 1}/{args.episodes}: JSBSim {flown[-1]['outcome']} after {flown[-1]['steps']} "
+                      f"steps, kinematic {flown[-1]['kinematic_outcome']} after {flown[-1]['kinematic_steps']}"
+                      + (f" ({flown[-1]['error']})" if jsb.errors else ""), file=sys.stderr, flush=True)
+    counts = Counter(f["outcome"] for f in flown)
+    text = (f"flew {len(flown)} episodes of {mission.name} in JSBSim with {args.policy}: "
+            + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + f"; CSV logs and pictures in {out}")
+    summary = {"mission": mission.name, "policy": args.policy, "seed": seed, "episodes": flown}
+    if workers.uses_ray:
+        summary["ray"] = {"workers": workers.count, "address": workers.address or "local",
+                          "startup_s": round(runner.startup_s, 3), **runner.placement.summary()}
+    emit(args, summary, text)
     return 0
