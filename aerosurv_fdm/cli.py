@@ -8,7 +8,7 @@ import sys
 
 from aerosurv_fdm.errors import AerosurvError
 
-COMMANDS = ("run", "check", "evaluate", "train", "fly", "pilot", "keygen", "replay")
+COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay")
 
 
 def build_parser() -> argparse.ArgumentParser:

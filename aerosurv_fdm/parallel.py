@@ -224,26 +224,22 @@ class Runner:
         pending: dict[Any, int] = {}
         finished: dict[int, Any] = {}
         submitted = yielded = done = 0
-        try:
-            while yielded < len(items):
-                while submitted < len(items) and len(pending) < window:
-                    pending[self._remote.remote(task_ref, items[submitted], fingerprint)] = submitted
-                    submitted += 1
-                ready, _ = ray.wait(list(pending), num_returns=1)
-                for ref in ready:
-                    position = pending.pop(ref)
-                    finished[position] = self._get(ref, items[position])
-                    done += sizes[position]
-                    if progress:
-                        progress.update(done)
-                while yielded in finished:
-                    yield finished.pop(yielded)
-                    yielded += 1
-        finally:
-            for ref in pending:
-                ray.cancel(ref, force=True)
+        while yielded < len(items):  # tasks still running when this stops end with the session (__exit__)
+            while submitted < len(items) and len(pending) < window:
+                pending[self._remote.remote(task_ref, items[submitted], fingerprint)] = submitted
+                submitted += 1
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                position = pending.pop(ref)
+                finished[position] = self._get(ref, f"task {position + 1} of {len(items)}")
+                done += sizes[position]
+                if progress:
+                    progress.update(done)
+            while yielded in finished:
+                yield finished.pop(yielded)
+                yielded += 1
 
-    def _get(self, ref: Any, item: Any) -> Any:
+    def _get(self, ref: Any, what: str) -> Any:
         """The task's result; a user error raised in a worker comes back as itself (one line, rc 2)."""
         ray = self._ray
         try:
@@ -254,7 +250,7 @@ class Runner:
             raise
         except ray.exceptions.RayError as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise ClusterError(f"Ray could not run the task for {item!r} ({MAX_RETRIES} retries): {first}") from exc
+            raise ClusterError(f"Ray could not run {what}, not in {MAX_RETRIES + 1} attempts: {first}") from exc
         self.placement.tasks += 1
         self.placement.nodes.add(node)
         self.placement.processes.add((node, pid))
@@ -269,6 +265,8 @@ def _connect(workers: Workers) -> tuple[Any, bool]:
     except ImportError:
         raise ClusterError(f"--workers {workers.count} needs Ray, which is not installed here: "
                            f"pip install '{RAY_REQUIREMENT}'") from None
+    if workers.address is not None:
+        _reachable(workers.address)
     if ray.is_initialized():
         return ray, False
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no usage report over the network
@@ -277,7 +275,6 @@ def _connect(workers: Workers) -> tuple[Any, bool]:
         if workers.address is None:
             ray.init(num_cpus=workers.count, include_dashboard=False, **quiet)
         else:
-            _reachable(workers.address)
             ray.init(address=workers.address, **quiet)
     except (ConnectionError, RuntimeError, ValueError, TimeoutError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

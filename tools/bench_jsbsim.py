@@ -21,9 +21,11 @@ import time
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
+from aerosurv_fdm.world.base import Truth
+from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
@@ -53,22 +55,29 @@ def aircraft_rtf(rate_hz: float, ap_hz: float, hours: float, seed: int) -> float
     return hours * 3600.0 / (time.perf_counter() - start)
 
 
+class EpisodeClock:
+    """evaluate()'s step hook: the wall time at which each episode ends (JSBSim runs them one per world)."""
+
+    def __init__(self) -> None:
+        self.ends: list[float] = []
+
+    def __call__(self, lo: int, world: object, truth: Truth, actions: np.ndarray | None) -> None:
+        if actions is not None and not truth.running.any():
+            self.ends.append(time.perf_counter())
+
+
 def episode_times(mission: mission_mod.Mission, n: int, seed: int) -> tuple[list[float], list[int]]:
     """Wall seconds and decision steps of n pursuit episodes (build + trim included), one at a time."""
     policy, sentinel = make_policy("pursuit", mission), Sentinel.for_mission(mission)
     episodes = draw_episodes(rng(seed, "episodes"), n)
-    walls, steps = [], []
-    for e in range(n):
-        start = time.perf_counter()
-        world = JsbsimWorld(mission)
-        one = episodes.take(slice(e, e + 1))
-        truth = world.reset(one)
-        while truth.running.any():
-            uniforms = decision_uniforms(seed, one.index, truth.t, truth.searcher_heading.shape[1])
-            truth = world.step(policy.act(sentinel.observe(truth), uniforms))
-        walls.append(time.perf_counter() - start)
-        steps.append(int(truth.t[0]))
-    return walls, steps
+    clock = EpisodeClock()
+    start = time.perf_counter()
+    result = evaluate(lambda: JsbsimWorld(mission), policy, sentinel, episodes, seed, batch=1, on_step=clock)
+    if result.errors:
+        first = next(iter(result.errors.values()))
+        raise SystemExit(f"bench_jsbsim: {len(result.errors)} flights failed, first: {first}")
+    walls = np.diff([start, *clock.ends]).tolist()
+    return walls, result.steps.tolist()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -9,8 +9,9 @@ how far the JSBSim endpoint lands from the kinematic one, per action, for the in
 model and for the arc turn model (searchers.turn=arc).
 
 Run (numbers quoted in docs/sim-to-sim.md):
-  .venv/bin/python tools/compare_backends.py paper-cond3 --policy pursuit --episodes 1000 --seed 1
-  options: --set KEY=VALUE (both backends), --jsbsim-set KEY=VALUE (JSBSim only), --out DIR
+  .venv/bin/python tools/compare_backends.py paper-cond3 --policy pursuit --episodes 1000 --seed 1 [--workers 2]
+  options: --set KEY=VALUE (both backends), --jsbsim-set KEY=VALUE (JSBSim only), --out DIR,
+  --workers N / --ray-address ADDR (the JSBSim flights on Ray workers: the same per-episode results)
 It writes DIR/<mission>-<policy>-<tag>.json (per-episode outcomes and deviations) and prints markdown.
 """
 
@@ -26,19 +27,20 @@ from pathlib import Path
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm.evaluate import evaluate
+from aerosurv_fdm import parallel
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.evaluate import FLIGHT_ERROR, EvalTask, evaluate
+from aerosurv_fdm.evaluate import run as run_evaluation
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
+from aerosurv_fdm.recorders import DecisionLog
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Outcome
-from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
-from aerosurv_fdm.world.jsbsim.errors import FlightError
-from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
 OUTCOMES = [o for o in Outcome if o != Outcome.RUNNING]
-FLIGHT_ERROR = -1  # an episode a FlightError stopped (counted, never silently dropped)
 Z95 = 1.959964
 
 
@@ -66,34 +68,34 @@ def kinematic_outcomes(mission: mission_mod.Mission, policy: Policy, episodes: E
     return result.outcomes.astype(np.int64)
 
 
-def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes,
-                   seed: int) -> tuple[np.ndarray, list[dict], float, float]:
-    """Outcomes, per-decision records (start xy, commanded heading, action, JSBSim end xy), wall s, sim s."""
-    sentinel = Sentinel.for_mission(mission)
-    outcomes = np.empty(len(episodes), dtype=np.int64)
-    decisions: list[dict] = []
-    start, sim_s = time.perf_counter(), 0.0
-    for e in range(len(episodes)):
-        world = JsbsimWorld(mission)
-        try:
-            one = episodes.take(slice(e, e + 1))
-            truth = world.reset(one)
-            while truth.running.any():
-                uniforms = decision_uniforms(seed, one.index, truth.t, truth.searcher_heading.shape[1])
-                actions = policy.act(sentinel.observe(truth), uniforms)
-                xy0, h0 = truth.searcher_xy[0].copy(), world.heading_cmd[0].copy()
-                truth = world.step(actions)
-                decisions.append({"xy0": xy0, "h0": h0, "a": actions[0].copy(),
-                                  "xy1": truth.searcher_xy[0].copy()})
-            outcomes[e] = truth.outcome[0]
-            sim_s += world.time_s
-        except FlightError as exc:
-            print(f"episode {e}: {exc}", file=sys.stderr)
-            outcomes[e] = FLIGHT_ERROR
-        if (e + 1) % 50 == 0:
-            print(f"jsbsim {e + 1}/{len(episodes)} episodes, {time.perf_counter() - start:.0f} s",
-                  file=sys.stderr)
-    return outcomes, decisions, time.perf_counter() - start, sim_s
+class Every:
+    """A progress line on stderr every `n` finished episodes (the tool usually runs unattended)."""
+
+    def __init__(self, n: int, total: int) -> None:
+        self.n, self.total, self.last, self.start = n, total, 0, time.perf_counter()
+
+    def update(self, done: int, note: str = "") -> None:
+        if done // self.n > self.last // self.n or done == self.total:
+            print(f"jsbsim {done}/{self.total} episodes, {time.perf_counter() - self.start:.0f} s",
+                  file=sys.stderr, flush=True)
+        self.last = done
+
+
+def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes, seed: int,
+                   workers: parallel.Workers) -> tuple[np.ndarray, list[dict], dict]:
+    """Outcomes (FLIGHT_ERROR for a failed flight), per-decision records (start xy, commanded heading,
+    action, JSBSim end xy) and the speed: wall s (Ray start-up included), simulated s, Ray's share."""
+    task = EvalTask(mission, "jsbsim", policy, episodes, seed, recorder=DecisionLog)
+    result, runner = run_evaluation(task, workers, progress=Every(50, len(episodes)))
+    for e, message in sorted(result.errors.items()):
+        print(f"episode {e}: {message}", file=sys.stderr)
+    decisions = [d for rec in result.records for d in rec["decisions"]]
+    speed = {"wall_s": result.wall_s, "sim_s": sum(rec["sim_s"] for rec in result.records),
+             "workers": workers.count}
+    if workers.uses_ray:
+        speed["ray"] = {"address": workers.address or "local", "startup_s": round(runner.startup_s, 3),
+                        **runner.placement.summary()}
+    return result.outcomes.astype(np.int64), decisions, speed
 
 
 def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str) -> dict[float, np.ndarray]:
@@ -154,7 +156,8 @@ def markdown(rows: list[dict], diffs: dict, devs: dict, speed: dict) -> str:
             v = devs[turn][delta]
             cells.append(f"{v.mean():.3f} / {np.percentile(v, 95):.3f} / {v.max():.3f}" if v.size else "-")
         lines.append(f"| {delta:+.0f} | {devs['instant'][delta].size} | {cells[0]} | {cells[1]} |")
-    lines += ["", f"JSBSim wall time {speed['wall_s']:.1f} s for {speed['episodes']} episodes "
+    workers = f" on {speed['workers']} workers" if speed["workers"] > 1 else ""
+    lines += ["", f"JSBSim wall time {speed['wall_s']:.1f} s for {speed['episodes']} episodes{workers} "
               f"({speed['wall_s'] / speed['episodes']:.2f} s per episode, {speed['sim_h']:.1f} simulated h, "
               f"{speed['rtf_per_aircraft']:.0f}x real time per aircraft)"]
     return "\n".join(lines)
@@ -172,7 +175,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="runs/compare")
     ap.add_argument("--no-mission-check", action="store_true",
                     help="load a trained policy whose mission hash differs (e.g. a field since dropped)")
+    parallel.add_arguments(ap, "the JSBSim flights")
     args = ap.parse_args(argv)
+    workers = parallel.workers_of(args)
     base = mission_mod.load(args.mission, tuple(args.overrides))
     flown = mission_mod.load(args.mission, tuple(args.overrides + args.jsbsim_overrides))
     seed = base.seed if args.seed is None else args.seed
@@ -187,14 +192,14 @@ def main(argv: list[str] | None = None) -> int:
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
     kin = {"kinematic": kinematic_outcomes(base, policy, episodes, seed),
            "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}
-    jsb, decisions, wall_s, sim_s = jsbsim_flights(flown, policy, episodes, seed)
+    jsb, decisions, speed = jsbsim_flights(flown, policy, episodes, seed, workers)
     rows = [rate_rows(k, v) for k, v in kin.items()] + [rate_rows("jsbsim", jsb)]
     ok = jsb != FLIGHT_ERROR
     diffs = {ref: {o.name.lower(): paired_difference(jsb[ok] == o, out[ok] == o) for o in OUTCOMES}
              for ref, out in kin.items()}
     devs = {turn: deviations(flown, decisions, turn) for turn in ("instant", "arc")}
-    speed = {"wall_s": wall_s, "episodes": args.episodes, "sim_h": sim_s / 3600.0,
-             "rtf_per_aircraft": sim_s * base.searchers.count / wall_s}
+    speed |= {"episodes": args.episodes, "sim_h": speed["sim_s"] / 3600.0,
+              "rtf_per_aircraft": speed["sim_s"] * base.searchers.count / speed["wall_s"]}
     print(markdown(rows, diffs, devs, speed))
     print("\n" + agreement(jsb, kin["kinematic"]))
 
@@ -213,4 +218,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except AerosurvError as exc:  # a bad mission, policy or cluster: one line, as the CLI does
+        sys.exit(f"compare_backends: error: {exc}")

@@ -1,12 +1,13 @@
 """Reproduction of the paper's Sec. 6.3: Fig. 7, Fig. 8 and the success / reached table, for several seeds.
 
-Why: one command re-runs the three learning conditions (`aerosurv train`, one CLI process per run,
-sequentially, resumable: a finished run folder is reused) and puts our numbers beside the paper's, with
-the spread over seeds, so the README can show exactly how far a preset is from the publication.
+Why: one command re-runs the three learning conditions (the runs of an `aerosurv sweep`: resumable, a
+finished run folder is reused, and with --workers N they train side by side on Ray workers) and puts our
+numbers beside the paper's, with the spread over seeds, so the README can show exactly how far a preset
+is from the publication.
 
 Run:
   .venv/bin/python tools/reproduce_paper.py [--missions-prefix paper|paper-calibrated] [--seeds 3]
-      [--episodes 20000] [--out runs/reproduce] [--fig8-episodes 200] [--no-docs]
+      [--episodes 20000] [--out runs/reproduce] [--fig8-episodes 200] [--no-docs] [--workers N]
 Writes into --out/<prefix>/: the run folders, summary.json, fig7.png, fig8.png, table.md; and (unless
 --no-docs) docs/figures/fig7-<prefix>.png, docs/figures/fig8-<prefix>.png, docs/figures/reproduce-<prefix>.json
 and docs/reproduction.md (one section per prefix whose summary is in docs/figures/).
@@ -15,9 +16,7 @@ and docs/reproduction.md (one section per prefix whose summary is in docs/figure
 from __future__ import annotations
 
 import argparse
-import csv
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -26,8 +25,11 @@ from typing import Any
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import parallel, sweep
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import Trajectory, evaluate
 from aerosurv_fdm.learn.policy import load_policy
+from aerosurv_fdm.learn.trainer import with_seed
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
@@ -51,22 +53,12 @@ def parse_seeds(text: str) -> list[int]:
     return [int(s) for s in text.split(",")] if "," in text else list(range(1, int(text) + 1))
 
 
-def train(prefix: str, cond: int, seed: int, episodes: int, run_dir: Path) -> dict[str, Any]:
-    """One training run through the CLI; a folder holding a finished run is resumed (trains 0 episodes)."""
-    aerosurv = Path(sys.executable).with_name("aerosurv")
-    cmd = [str(aerosurv), "train", f"{prefix}-cond{cond}", "--episodes", str(episodes), "--seed", str(seed),
-           "--json", "--quiet", "--out", str(run_dir)]
-    if (run_dir / "checkpoint.npz").exists():
-        cmd.append("--resume")
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-    if proc.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-2000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
-def read_metrics(run_dir: Path) -> list[dict[str, float]]:
-    with open(run_dir / "metrics.csv", encoding="utf-8") as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+def runs_of(prefix: str, seeds: list[int], episodes: int, out: Path) -> list[sweep.Run]:
+    """One training run per (condition, seed), in out/cond<c>-s<seed> (no evaluation: the table is the paper's,
+    per training block)."""
+    return [sweep.Run(with_seed(mission_mod.load(f"{prefix}-cond{cond}"), seed), (("condition", str(cond)),),
+                      (out / f"cond{cond}-s{seed}").resolve(), episodes, eval_episodes=0)
+            for cond in CONDITIONS for seed in seeds]
 
 
 def spread(values: list[float]) -> dict[str, float]:
@@ -218,6 +210,7 @@ def main() -> None:
     ap.add_argument("--no-docs", action="store_true", help="do not write docs/figures and docs/reproduction.md")
     ap.add_argument("--docs-only", action="store_true",
                     help="only rewrite docs/reproduction.md and the README block from docs/figures/*.json")
+    parallel.add_arguments(ap, "training runs")
     args = ap.parse_args()
     if args.docs_only:
         print(f"wrote {write_doc().relative_to(ROOT)} and the block in {write_readme().relative_to(ROOT)}")
@@ -226,13 +219,12 @@ def main() -> None:
     out = Path(args.out) / prefix
     started = time.perf_counter()
     metrics: dict[int, list[list[dict[str, float]]]] = {c: [] for c in CONDITIONS}
-    for cond in CONDITIONS:
-        for seed in seeds:
-            run_dir = out / f"cond{cond}-s{seed}"
-            res = train(prefix, cond, seed, args.episodes, run_dir)
-            print(f"{prefix}-cond{cond} seed {seed}: final {100 * res['final_success_rate']:.1f} % "
-                  f"({res['trained_now']} trained now)", flush=True)
-            metrics[cond].append(read_metrics(run_dir))
+    runs = runs_of(prefix, seeds, args.episodes, out)
+    for run, res in zip(runs, sweep.execute(runs, parallel.workers_of(args))):
+        cond = int(run.point[0][1])
+        print(f"{prefix}-cond{cond} seed {run.mission.seed}: final {100 * res['final_block']['success']:.1f} % "
+              f"({res['status']})", flush=True)
+        metrics[cond].append(sweep.read_metrics(run.run_dir))
     wall = time.perf_counter() - started
     loop_s = sum(r["wall_s"] for c in CONDITIONS for run in metrics[c] for r in run)
     x = np.asarray([r["episode_end"] for r in metrics[1][0]])
@@ -247,7 +239,7 @@ def main() -> None:
                               "final_escaped": pick(-1, "escaped_rate"), "final_timeout": pick(-1, "timeout_rate"),
                               "blocks_mean": [round(v, 2) for v in curves[c].mean(axis=0)]}
     cmd = ["tools/reproduce_paper.py", "--missions-prefix", prefix, "--seeds", args.seeds,
-           "--episodes", str(args.episodes)]
+           "--episodes", str(args.episodes)]  # --workers changes nothing in the numbers, so it is not recorded
     summary: dict[str, Any] = {"prefix": prefix, "seeds": seeds, "episodes": args.episodes,
                                "command": ".venv/bin/python " + " ".join(cmd), "wall_s": round(wall, 1),
                                "training_loop_s": round(loop_s, 1),
@@ -270,4 +262,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except AerosurvError as exc:  # a bad mission, run folder or cluster: one line, as the CLI does
+        sys.exit(f"reproduce_paper: error: {exc}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import sys
 from pathlib import Path
 
@@ -30,11 +31,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", choices=BACKENDS, default="kinematic")
     p.add_argument("--plot-episodes", type=int, default=0, metavar="K", help="write PNGs of the first K episodes")
     p.add_argument("--out", default=None, help="folder for pictures (default runs/<mission>-eval)")
+    p.add_argument("--per-episode", default=None, metavar="CSV",
+                   help="write every episode's outcome and steps (episode, outcome, steps) to this CSV")
     add_episode_options(p, episodes=1000)
     parallel.add_arguments(p)
     p.add_argument("--chunk", type=parallel.positive_int, default=None, metavar="K",
                    help="episodes per Ray task (default: the fewest that keep Ray's overhead under 5 %%)")
     p.set_defaults(func=main)
+
+
+def write_per_episode(path: Path, result: evaluate.EvalResult) -> None:
+    """One row per episode, in episode order: the record two runs (or two clusters) can be compared by."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(("episode", "outcome", "steps"))
+        w.writerows((e, evaluate.outcome_name(int(o)), int(t)) for e, (o, t) in enumerate(zip(result.outcomes,
+                                                                                              result.steps)))
 
 
 def main(args: argparse.Namespace) -> int:
@@ -63,6 +76,9 @@ def main(args: argparse.Namespace) -> int:
         first = min(result.errors)
         print(f"{len(result.errors)} episodes stopped by a flight error (counted as flight_error); "
               f"episode {first}: {result.errors[first]}", file=sys.stderr)
+    if args.per_episode:
+        write_per_episode(Path(args.per_episode), result)
+        summary["per_episode"] = args.per_episode
     if args.plot_episodes:
         from aerosurv_fdm.plots import plot_trajectories  # matplotlib only when drawing
 

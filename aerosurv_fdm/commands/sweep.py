@@ -1,0 +1,93 @@
+"""`aerosurv sweep MISSION --seeds 1-5 [--grid key=v1,v2 ...]`: a training run per (grid point, seed), then a table.
+
+Every run gets its own folder under --out (default runs/sweep-<mission>), is trained, then evaluated on
+new episodes; the table (sweep.csv, sweep.json, printed) gives success, reached, escaped and timeout, the
+mean and min-max over seeds, per grid point, and learning_curves.png draws them. Rerunning the same
+command skips finished runs and resumes interrupted ones from their checkpoints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import parallel, sweep
+from aerosurv_fdm.commands.common import RUNS_DIR, add_mission_argument, emit
+from aerosurv_fdm.progress import Progress
+
+LEARNERS = ("psev", "mappo")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sweep", help="train and evaluate a mission over seeds (and a grid of settings); a table")
+    add_mission_argument(p)
+    p.add_argument("--seeds", type=str, default="1-3", help="root seeds: 1-5, 1,4,7 or 3 (default 1-3)")
+    p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
+                   help="a mission field and the values to try, e.g. learner.eta=0.5,1 (repeatable: every "
+                        "combination is run)")
+    p.add_argument("--learner", choices=LEARNERS, default=None,
+                   help="psev or mappo (default: the mission's training.learner)")
+    p.add_argument("--episodes", type=parallel.positive_int, default=None,
+                   help="training episodes per run (default: the mission's plan)")
+    p.add_argument("--eval-episodes", type=int, default=5000,
+                   help="evaluation episodes per trained run, on new episodes (default 5000; 0: none)")
+    p.add_argument("--out", default=None, help="sweep folder (default runs/sweep-<mission>)")
+    p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no line per run")
+    parallel.add_arguments(p, "training runs")
+    p.set_defaults(func=main)
+
+
+def _interrupted(exc: BaseException | None) -> bool:
+    """Ctrl-C, also when it arrived inside a compiled kernel (numba then raises SystemError from it)."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__context__
+    return False
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.eval_episodes < 0:
+        raise sweep.SweepError(f"--eval-episodes must be 0 or more, got {args.eval_episodes}")
+    workers = parallel.workers_of(args)
+    overrides = (*args.overrides, *([f"training.learner={args.learner}"] if args.learner else ()))
+    name = mission_mod.load(args.mission, overrides).name
+    out = Path(args.out) if args.out else RUNS_DIR / f"sweep-{name}"
+    runs = sweep.plan(args.mission, overrides, sweep.parse_seeds(args.seeds), sweep.parse_grid(args.grid), out,
+                      args.episodes, args.eval_episodes)
+    bar = Progress(sum(r.planned for r in runs), f"sweep {name}", quiet=args.quiet)
+    records = []
+    try:
+        for run, record in zip(runs, sweep.execute(runs, workers, bar)):
+            records.append(record)
+            if not args.quiet:
+                ev = record["evaluation"]
+                score = f"evaluation success {100 * ev['success']:.1f} %" if ev else \
+                    f"final block success {100 * record['final_block']['success']:.1f} %"
+                print(f"\r{run.label}, seed {run.mission.seed}: {record['status']}, {score} ({run.run_dir})",
+                      file=sys.stderr, flush=True)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not _interrupted(exc):
+            raise
+        bar.close()
+        print(f"aerosurv sweep: interrupted after {len(records)} of {len(runs)} runs; the finished runs are kept, "
+              "rerun the same command to continue", file=sys.stderr)
+        return 130
+    bar.close()
+    rows = sweep.table(records)
+    out.mkdir(parents=True, exist_ok=True)
+    sweep.write_csv(out / "sweep.csv", rows)
+    summary = {"mission": name, "learner": runs[0].mission.training.learner, "seeds": sweep.parse_seeds(args.seeds),
+               "grid": dict(sweep.parse_grid(args.grid)), "episodes": runs[0].planned,
+               "eval_episodes": args.eval_episodes, "out": str(out), "points": rows,
+               "runs": [{k: v for k, v in r.items() if k != "curve"} for r in records]}
+    (out / "sweep.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
+    sweep.plot_curves(out / "learning_curves.png", records, f"{name}: success per block, {len(runs)} runs")
+    text = (f"{sweep.text_table(rows)}\n{len(runs)} runs in {out}; table in sweep.csv and sweep.json, "
+            f"curves in learning_curves.png")
+    emit(args, summary, text)
+    return 0
