@@ -11,7 +11,7 @@ import torch
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.learn.mappo import MappoTrainer, clipped_loss, gae, host_first, potential
-from aerosurv_fdm.learn.mappo_net import Actor, Critic
+from aerosurv_fdm.learn.mappo_net import Actor, Critic, features
 from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
@@ -58,11 +58,12 @@ def test_teammate_encoder_is_permutation_invariant_and_takes_any_team_size():
     states = _states(np.random.default_rng(0), 50, 4)
     pairs = states[:, 3:].reshape(50, 4, 2)
     shuffled = torch.cat([states[:, :3], pairs[:, [2, 0, 3, 1]].reshape(50, 8)], dim=1)
-    assert torch.allclose(actor(states), actor(shuffled), atol=1e-6)
+    assert torch.allclose(actor(*features(states)), actor(*features(shuffled)), atol=1e-6)
     for mates in (0, 1, 2, 6):
-        assert actor(_states(np.random.default_rng(mates), 7, mates)).shape == (7, 5)
+        assert actor(*features(_states(np.random.default_rng(mates), 7, mates))).shape == (7, 5)
     # the teammates do matter
-    assert not torch.allclose(actor(states), actor(torch.cat([states[:, :3], 1 - states[:, 3:]], dim=1)))
+    moved = torch.cat([states[:, :3], 1 - states[:, 3:]], dim=1)
+    assert not torch.allclose(actor(*features(states)), actor(*features(moved)))
 
 
 def test_critic_is_invariant_to_the_order_of_the_other_searchers():
@@ -71,7 +72,8 @@ def test_critic_is_invariant_to_the_order_of_the_other_searchers():
     states, world = _states(g, 20, 3), torch.as_tensor(g.random((20, 7)), dtype=torch.float32)
     searchers = torch.as_tensor(g.random((20, 4, 4)), dtype=torch.float32)
     swapped = searchers[:, [0, 3, 1, 2]]
-    assert torch.allclose(critic(states, searchers, world), critic(states, swapped, world), atol=1e-6)
+    assert torch.allclose(critic(*features(states), searchers, world), critic(*features(states), swapped, world),
+                          atol=1e-6)
 
 
 def test_host_first_puts_each_searcher_first_then_the_others_in_cyclic_order():

@@ -32,7 +32,7 @@ from aerosurv_fdm import mission as mission_io
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import curriculum, mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
-from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm
+from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm, features
 from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
 from aerosurv_fdm.learn.report import plot_curve, write_metrics
 from aerosurv_fdm.learn.trainer import OUTCOMES, RunError
@@ -121,7 +121,8 @@ def clipped_loss(logp: torch.Tensor, old_logp: torch.Tensor, adv: torch.Tensor, 
 class Batch:
     """Every decision of one rollout (M = all searchers of all alive episodes of all steps)."""
 
-    states: torch.Tensor  # (M, k)
+    own: torch.Tensor  # (M, OWN): mappo_net.features of the sentinel states
+    mates: torch.Tensor  # (M, J, MATE)
     searchers: torch.Tensor  # (M, n, 4), host first
     world: torch.Tensor  # (M, 7)
     actions: torch.Tensor  # (M,)
@@ -142,8 +143,9 @@ class Nets(nn.Module):
         self.critic = Critic(hidden, embed, gen)
         self.vnorm = RunningNorm()
 
-    def value(self, states: torch.Tensor, searchers: torch.Tensor, world: torch.Tensor) -> torch.Tensor:
-        return self.vnorm.denormalise(self.critic(states, searchers, world))
+    def value(self, own: torch.Tensor, mates: torch.Tensor, searchers: torch.Tensor,
+              world: torch.Tensor) -> torch.Tensor:
+        return self.vnorm.denormalise(self.critic(own, mates, searchers, world))
 
 
 def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Mission, seed: int,
@@ -166,11 +168,12 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
         world_state = torch.as_tensor(np.repeat(world_state[idx], n, axis=0), dtype=torch.float32, device=device)
         u = torch.as_tensor(decision_uniforms(seed, episodes.index[idx], truth.t[idx], n).reshape(-1),
                             dtype=torch.float32, device=device)
+        own, mates = features(states)
         with torch.no_grad():
-            logp_all = torch.log_softmax(nets.actor(states), dim=1)
+            logp_all = torch.log_softmax(nets.actor(own, mates), dim=1)
             actions = inverse_cdf(logp_all.exp(), u)
             logp = logp_all.gather(1, actions[:, None]).squeeze(1)
-            value = nets.value(states, searchers, world_state)
+            value = nets.value(own, mates, searchers, world_state)
         full = np.zeros((b, n), np.int64)
         full[idx] = actions.cpu().numpy().reshape(-1, n)
         truth = world.step(full)
@@ -184,14 +187,14 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
         alive_l.append(alive)
         values_l.append(v)
         rewards_l.append(reward)
-        rec.append((states, searchers, world_state, actions, logp))
+        rec.append((own, mates, searchers, world_state, actions, logp))
     adv, ret = gae(np.stack(rewards_l), np.stack(values_l), np.stack(alive_l), cfg.gamma, cfg.gae_lambda)
 
     def flat(x: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(np.concatenate([x[t][alive_l[t]].reshape(-1) for t in range(len(x))]),
                                dtype=torch.float32, device=device)
 
-    return Batch(*(torch.cat([r[i] for r in rec]) for i in range(5)), flat(adv), flat(ret),
+    return Batch(*(torch.cat([r[i] for r in rec]) for i in range(6)), flat(adv), flat(ret),
                  truth.outcome.copy(), truth.t.copy())
 
 
@@ -209,14 +212,15 @@ def update(nets: Nets, optimiser: torch.optim.Optimizer, batch: Batch, mission: 
         order = torch.as_tensor(gen.permutation(m), device=batch.actions.device)
         for lo in range(0, m, size):
             mb = order[lo:lo + size]
-            logp_all = torch.log_softmax(nets.actor(batch.states[mb]), dim=1)
+            own, mates = batch.own[mb], batch.mates[mb]
+            logp_all = torch.log_softmax(nets.actor(own, mates), dim=1)
             logp = logp_all.gather(1, batch.actions[mb, None]).squeeze(1)
             entropy = -(logp_all.exp() * logp_all).sum(dim=1).mean()
             adv = batch.advantages[mb]
             adv = (adv - adv.mean()) / (adv.std(unbiased=False) + 1e-8)
             policy_loss = clipped_loss(logp, batch.logp[mb], adv, cfg.clip)
-            value_loss = 0.5 * (nets.critic(batch.states[mb], batch.searchers[mb], batch.world[mb])
-                                - target[mb]).pow(2).mean()
+            value = nets.critic(own, mates, batch.searchers[mb], batch.world[mb])
+            value_loss = 0.5 * (value - target[mb]).pow(2).mean()
             loss = policy_loss - entropy_coef * entropy + cfg.value_coef * value_loss
             optimiser.zero_grad(set_to_none=True)
             loss.backward()

@@ -44,6 +44,14 @@ def mate_features(states: torch.Tensor) -> torch.Tensor:
     return torch.stack([d, theta.sin(), theta.cos(), ux - d * theta.cos(), uy - d * theta.sin()], dim=2)
 
 
+def features(states: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """What both networks read of a sentinel state (M, k): (own (M, OWN), teammates (M, J, MATE)).
+
+    Computed once per rollout batch, not once per minibatch pass: it has no weights.
+    """
+    return own_features(states), mate_features(states)
+
+
 def mlp(sizes: list[int], generator: torch.Generator, out_gain: float) -> nn.Sequential:
     """ReLU layers with orthogonal initialisation from a seeded generator (gain sqrt 2, last out_gain)."""
     layers: list[nn.Module] = []
@@ -77,19 +85,20 @@ class SetEncoder(nn.Module):
 
 
 class Actor(nn.Module):
-    """Sentinel state (M, k) -> action logits (M, A), for any k = 3 + 2J."""
+    """`features` of sentinel states -> action logits (M, A), for any number J of teammates."""
 
     def __init__(self, n_actions: int, hidden: int, embed: int, generator: torch.Generator) -> None:
         super().__init__()
         self.mates = SetEncoder(MATE, embed, generator)
         self.body = mlp([OWN + 2 * embed, hidden, hidden, n_actions], generator, 0.01)
 
-    def forward(self, states: torch.Tensor) -> torch.Tensor:
-        return self.body(torch.cat([own_features(states), self.mates(mate_features(states))], dim=1))
+    def forward(self, own: torch.Tensor, mates: torch.Tensor) -> torch.Tensor:
+        return self.body(torch.cat([own, self.mates(mates)], dim=1))
 
 
 class Critic(nn.Module):
-    """(sentinel state (M, k), searchers (M, n, SEARCHER) with the host first, world (M, WORLD)) -> value (M,)."""
+    """(`features` of the sentinel state, searchers (M, n, SEARCHER) with the host first, world (M, WORLD))
+    -> value (M,)."""
 
     def __init__(self, hidden: int, embed: int, generator: torch.Generator) -> None:
         super().__init__()
@@ -97,11 +106,11 @@ class Critic(nn.Module):
         self.others = SetEncoder(SEARCHER + 2, embed, generator)
         self.body = mlp([OWN + SEARCHER + WORLD + 4 * embed, hidden, hidden, 1], generator, 1.0)
 
-    def forward(self, states: torch.Tensor, searchers: torch.Tensor, world: torch.Tensor) -> torch.Tensor:
+    def forward(self, own: torch.Tensor, mates: torch.Tensor, searchers: torch.Tensor,
+                world: torch.Tensor) -> torch.Tensor:
         host, others = searchers[:, 0], searchers[:, 1:]
         relative = others[..., :2] - host[:, None, :2]
-        x = torch.cat([own_features(states), host, world, self.mates(mate_features(states)),
-                       self.others(torch.cat([others, relative], dim=2))], dim=1)
+        x = torch.cat([own, host, world, self.mates(mates), self.others(torch.cat([others, relative], dim=2))], dim=1)
         return self.body(x).squeeze(1)
 
 

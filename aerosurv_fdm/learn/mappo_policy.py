@@ -16,7 +16,7 @@ import torch
 
 from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
-from aerosurv_fdm.learn.mappo_net import Actor
+from aerosurv_fdm.learn.mappo_net import Actor, features
 from aerosurv_fdm.mission import Mission
 
 
@@ -43,7 +43,7 @@ class MappoPolicy:
         """Action probabilities (..., A) for states (..., k)."""
         flat = torch.from_numpy(np.ascontiguousarray(states, dtype=np.float64).reshape(-1, states.shape[-1]))
         with torch.no_grad():
-            probs = torch.softmax(self.actor(flat), dim=1)
+            probs = torch.softmax(self.actor(*features(flat)), dim=1)
         return probs.numpy().reshape(*states.shape[:-1], -1)
 
     def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
