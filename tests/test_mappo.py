@@ -123,7 +123,7 @@ def test_seeded_training_is_reproducible(tmp_path):
         trainer = MappoTrainer(mission_mod.load("smoke", (*TINY, f"seed={seed}")), tmp_path / name, episodes=384)
         summary = trainer.run()
         states = _states(np.random.default_rng(2), 30, 2).numpy()
-        runs.append((summary["blocks"], trainer.policy().probabilities(states)))
+        runs.append((list(summary.block_success), trainer.policy().probabilities(states)))
     assert runs[0][0] == runs[1][0] and np.array_equal(runs[0][1], runs[1][1])
     assert not np.array_equal(runs[0][1], runs[2][1])
     assert mission.training.learner == "mappo"
@@ -133,12 +133,12 @@ def test_learning_happens_on_a_tiny_mission(tmp_path):
     """Fixed seed, so deterministic: the printed-law UFV is met far more often after 24 rollouts."""
     mission = mission_mod.load("paper-cond2", (*TINY, "mappo.envs=256", "mappo.lr=0.002"))
     summary = MappoTrainer(mission, tmp_path / "run", episodes=256 * 24).run()
-    first, last = np.mean(summary["blocks"][:3]), np.mean(summary["blocks"][-3:])
-    assert last > first + 0.1, summary["blocks"]
+    first, last = np.mean(summary.block_success[:3]), np.mean(summary.block_success[-3:])
+    assert last > first + 0.1, summary.block_success
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device here")
 def test_training_on_cuda(tmp_path):
     mission = mission_mod.load("smoke", TINY)
     summary = MappoTrainer(mission, tmp_path / "run", episodes=256, device="cuda").run()
-    assert summary["device"].startswith("cuda") and len(summary["blocks"]) == 2
+    assert summary.details["device"].startswith("cuda") and len(summary.block_success) == 2
