@@ -49,6 +49,19 @@ def psev(mission: Mission, run_dir: Path, episodes: int | None = None,
     return Trained(summary, trainer.policy())
 
 
+def mappo(mission: Mission, run_dir: Path, episodes: int | None = None,
+          progress: TrainingProgress | None = None) -> Trained:
+    """The deep cooperative learner (torch); its policy plays the argmax action, as it is evaluated."""
+    from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
+
+    trainer = MappoTrainer(mission, run_dir, episodes=episodes, progress=progress)
+    summary = trainer.run(resume=True)
+    return Trained(summary, trainer.policy(greedy=True))
+
+
+LEARNERS: dict[str, Learner] = {"psev": psev, "mappo": mappo}  # by the mission's training.learner
+
+
 @dataclass(frozen=True)
 class RunResult:
     """Everything `run_pipeline` produced."""
@@ -76,14 +89,15 @@ class RunResult:
 
 def run_pipeline(mission: Mission, run_dir: Path | None = None, *, episodes: int | None = None,
                  eval_episodes: int = 5000, plot_episodes: int = 3, fly_episodes: int = 2,
-                 learner: Learner = psev, progress: TrainingProgress | None = None) -> RunResult:
+                 learner: Learner | None = None, progress: TrainingProgress | None = None) -> RunResult:
     """Train (or resume) `mission` into `run_dir`, evaluate the result beside the baselines on fresh seeded
     episodes, fly the first `fly_episodes` of them in JSBSim and draw the first `plot_episodes` of each.
 
-    `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's training plan.
+    `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's training plan; `learner` to
+    the one the mission's `training.learner` names.
     """
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
-    trained = learner(mission, run_dir, episodes, progress)
+    trained = (learner or LEARNERS[mission.training.learner])(mission, run_dir, episodes, progress)
     eval_seed = mission.seed + 1
     episode_set = draw_episodes(rng(eval_seed, "episodes"), eval_episodes)
     sentinel = Sentinel.for_mission(mission)

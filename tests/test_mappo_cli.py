@@ -91,3 +91,12 @@ def test_a_wrong_mappo_field_is_located(tmp_path, capsys):
     bad.write_text("training:\n  learner: ppo\n")
     assert main(["check", str(bad)]) == 2
     assert "training.learner" in capsys.readouterr().err
+
+
+def test_run_trains_the_missions_learner(tmp_path, capsys):
+    assert main(["run", "paper-cond2", "--episodes", "128", "--eval-episodes", "50", "--fly-episodes", "1",
+                 "--plot-episodes", "0", "--out", str(tmp_path / "r"), "--json", "--quiet",
+                 *_sets("training.learner=mappo", *TINY)]) == 0
+    r = _json_tail(capsys.readouterr().out)
+    assert r["training"]["learner"] == "mappo" and r["training"]["episodes"] == 128
+    assert set(r["evaluation"]) == {"trained", "random", "pursuit", "intercept"} and len(r["jsbsim"]["outcomes"]) == 1

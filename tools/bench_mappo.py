@@ -52,7 +52,7 @@ def child(mission_name: str, seed: int, out: str, episodes: int | None, override
     from aerosurv_fdm.learn.mappo import MappoTrainer
 
     mission = mission_mod.load(mission_name, ("training.learner=mappo", f"seed={seed}", *overrides))
-    summary = MappoTrainer(mission, Path(out), episodes=episodes).run(resume=True)
+    summary = MappoTrainer(mission, Path(out), episodes=episodes).run(resume=True).to_dict()
     summary["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     return summary
 

@@ -47,12 +47,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 def main(args: argparse.Namespace) -> int:
     mission = with_seed(load_mission(args), args.seed)
     out = Path(args.out) if args.out else default_run_dir(mission)
-    bar = Progress(args.episodes or mission.total_episodes, f"train {mission.name}", quiet=args.quiet)
+    bar: Progress | None = None
+
+    def progress(done: int, total: int, success: float) -> None:
+        nonlocal bar  # made at the first block: the learner knows its plan's length
+        bar = bar or Progress(total, f"train {mission.name} ({mission.training.learner})", quiet=args.quiet)
+        bar.update(done, f"success {100 * success:5.1f}% (last block)")
+
     with resumable(args, out):
         result = run_pipeline(mission, out, episodes=args.episodes, eval_episodes=args.eval_episodes,
-                              plot_episodes=args.plot_episodes, fly_episodes=args.fly_episodes,
-                              progress=lambda done, total, s: bar.update(done, f"success {100 * s:5.1f}% (last block)"))
-    bar.close()
+                              plot_episodes=args.plot_episodes, fly_episodes=args.fly_episodes, progress=progress)
+    if bar is not None:
+        bar.close()
     emit(args, result.to_dict(), summary_text(result))
     return 0
 
@@ -69,7 +75,7 @@ def summary_text(result: RunResult) -> str:
         training = f"already complete ({plural(t.episodes, 'episode')}), nothing trained now"
     blocks = t.block_success
     lines = [f"mission {result.mission}, seed {result.seed}, run folder {result.run_dir}",
-             f"training: {training}; eta = {t.eta:.4g}",
+             f"training ({t.learner}): {training}" + ("" if t.eta is None else f"; eta = {t.eta:.4g}"),
              f"training success per block: first {100 * blocks[0]:.1f} %, last {100 * blocks[-1]:.1f} %",
              rates_table({name: ev.to_dict() for name, ev in result.evaluations.items()},
                          f"evaluation on {plural(next(iter(result.evaluations.values())).episodes, 'new episode')} "
