@@ -1,33 +1,38 @@
-"""Telemetry rates on the GCS link are within 10 % of the configured ones; bytes per second per vehicle."""
+"""Telemetry schedules, counted on a hand-moved clock: the configured rates, and SET_MESSAGE_INTERVAL per link.
+
+(Rates measured against the real clock over UDP are in tools/bench_mavlink.py.)
+"""
 
 from __future__ import annotations
 
-import time
-from collections import defaultdict
+from collections import Counter
 
-from test_mavlink_support import make_fleet
+from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, make_fleet
 
 from aerosurv_fdm.mavlink import link
 
-WINDOW_S = 3.2
+WINDOW_S, TICK_S = 10.0, 0.001
 
 
-def test_rates_within_ten_percent():
-    mission, fleet, _ = make_fleet()
-    observer = link.open_link("udpin:127.0.0.1:0")
-    fleet.add_link("gcs-udp", link.open_link(f"udpout:127.0.0.1:{observer.local_port}"))
-    parser = link.Parser()
-    seen: dict[tuple[int, str], list[float]] = defaultdict(list)
-    nbytes: dict[int, int] = defaultdict(int)
-    start = time.monotonic()
-    while time.monotonic() - start < WINDOW_S:
-        fleet.idle(0.005)
-        for datagram in observer.recv(0.0):
-            now = time.monotonic()
-            for msg in parser.feed(datagram):
-                seen[(msg.get_srcSystem(), msg.get_type())].append(now)
-                nbytes[msg.get_srcSystem()] += len(datagram)
+def _run(fleet, *ends) -> list[Counter]:
+    """Per link end: frames per (sysid, type), and bytes under "bytes", while the clock moves WINDOW_S in 1 ms ticks."""
+    seen = [Counter() for _ in ends]
+    parsers = [link.Parser() for _ in ends]
+    start = fleet.clock.now
+    while fleet.clock.now < start + WINDOW_S - 1e-9:
+        fleet.telemetry(fleet.clock())
+        for end, counter, parser in zip(ends, seen, parsers):
+            for datagram in end.recv():
+                counter["bytes"] += len(datagram)
+                counter.update((m.get_srcSystem(), m.get_type()) for m in parser.feed(datagram))
+        fleet.clock.now += TICK_S
+    return seen
+
+
+def test_every_vehicle_streams_at_the_configured_rates():
+    mission, fleet, gcs = make_fleet()
     cfg = mission.mavlink
+    (seen,) = _run(fleet, gcs)
     want = {
         "HEARTBEAT": cfg.status_hz,
         "SYS_STATUS": cfg.status_hz,
@@ -37,16 +42,45 @@ def test_rates_within_ten_percent():
         "ATTITUDE": cfg.position_hz,
         "VFR_HUD": cfg.position_hz,
     }
-    sysids = [v.sysid for v in fleet.vehicles.values()]
-    report = []
-    for sysid in sysids:
+    for v in fleet.vehicles.values():
         for kind, hz in want.items():
-            stamps = seen[(sysid, kind)]
-            assert len(stamps) >= 3, (sysid, kind)
-            rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-            report.append(f"{sysid}:{kind} {rate:.2f}")
-            assert abs(rate - hz) <= 0.1 * hz, (sysid, kind, rate)
-    per_vehicle = sum(nbytes.values()) / len(sysids) / WINDOW_S
-    print(f"rates: {', '.join(report)}; {per_vehicle:.0f} B/s per vehicle")
-    assert per_vehicle > 100
-    observer.close()
+            assert seen[(v.sysid, kind)] == round(WINDOW_S * hz), (v.sysid, kind, seen[(v.sysid, kind)])
+
+
+def test_set_message_interval_changes_one_link_only():
+    mission, fleet, gcs = make_fleet()
+    other_fleet_end, other = link.memory_pair()
+    fleet.add_link("other", other_fleet_end)
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    s = fleet.searchers[1].sysid
+    gpi, att = link.message_id("GLOBAL_POSITION_INT"), link.message_id("ATTITUDE")
+    for frame in (
+        command_long(codec, s, link.CMD_SET_MESSAGE_INTERVAL, gpi, 50_000),  # 20 Hz
+        command_long(codec, s, link.CMD_SET_MESSAGE_INTERVAL, att, -1),  # off
+        command_long(codec, s, link.CMD_SET_MESSAGE_INTERVAL, link.message_id("HEARTBEAT"), 100_000),
+        command_long(codec, s, link.CMD_SET_MESSAGE_INTERVAL, gpi, 1_000),  # 1 kHz: too fast
+        command_long(codec, s, link.CMD_SET_MESSAGE_INTERVAL, 9999, 100_000),
+    ):
+        gcs.send(frame)
+    fleet.service()
+    results = [r for _, c, r in acks(gcs) if c == link.CMD_SET_MESSAGE_INTERVAL]
+    assert results == [link.RESULT_ACCEPTED] * 2 + [link.RESULT_DENIED] * 3
+    seen, seen_other = _run(fleet, gcs, other)
+    hz = mission.mavlink.position_hz
+    assert seen[(s, "GLOBAL_POSITION_INT")] == round(20 * WINDOW_S)
+    assert seen[(s, "ATTITUDE")] == 0
+    assert seen[(s, "HEARTBEAT")] == round(WINDOW_S * mission.mavlink.status_hz)  # refused: unchanged
+    assert seen_other[(s, "GLOBAL_POSITION_INT")] == seen_other[(s, "ATTITUDE")] == round(hz * WINDOW_S)
+    interval = command_long(codec, s, link.CMD_GET_MESSAGE_INTERVAL, gpi)
+    gcs.send(interval)
+    fleet.service()
+    msgs = [m for d in gcs.recv() for m in link.Parser().feed(d)]
+    assert [(m.message_id, m.interval_us) for m in msgs if m.get_type() == "MESSAGE_INTERVAL"] == [(gpi, 50_000)]
+
+
+def test_bytes_per_vehicle_at_the_default_rates():
+    _, fleet, gcs = make_fleet()
+    (seen,) = _run(fleet, gcs)
+    per_vehicle = seen["bytes"] / len(fleet.vehicles) / WINDOW_S
+    print(f"{per_vehicle:.0f} B/s per vehicle at the default rates")
+    assert 300 < per_vehicle < 1500  # a dozen frames a second of 20-60 bytes each

@@ -7,7 +7,8 @@ import os
 from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, make_fleet, set_guided
 
 from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.vehicle import MODE_AUTO, MODE_GUIDED
+from aerosurv_fdm.mavlink.modes import AUTO as MODE_AUTO
+from aerosurv_fdm.mavlink.modes import GUIDED as MODE_GUIDED
 
 KEY = os.urandom(32)
 

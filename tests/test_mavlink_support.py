@@ -11,11 +11,21 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng
 GCS_SYSID, GCS_COMPID = 255, 190
 
 
-def make_fleet(key: bytes | None = None, overrides: tuple[str, ...] = ()):
+class Clock:
+    """A wall clock the test moves by hand: rates and intervals become counts, not timings."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def make_fleet(key: bytes | None = None, overrides: tuple[str, ...] = (), clock: Clock | None = None):
     """(mission, fleet, gcs end of a memory link) with the first seeded episode reset."""
     mission = mission_mod.loads("", "<test>", overrides)
     flight = StepFlight(mission)
-    fleet = Fleet(mission.mavlink, flight, mission.searchers.count, key)
+    fleet = Fleet(mission, flight, key, clock=clock or Clock())
     fleet_end, gcs_end = link.memory_pair()
     fleet.add_link("gcs", fleet_end)
     flight.reset(draw_episodes(rng(1, "episodes"), 1))

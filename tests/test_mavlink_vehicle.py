@@ -5,7 +5,8 @@ from __future__ import annotations
 from test_mavlink_support import GCS_COMPID, GCS_SYSID, command_int, command_long, make_fleet, set_guided
 
 from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.vehicle import MODE_AUTO, MODE_GUIDED
+from aerosurv_fdm.mavlink.modes import AUTO as MODE_AUTO
+from aerosurv_fdm.mavlink.modes import GUIDED as MODE_GUIDED
 
 HEADING = link.CMD_GUIDED_CHANGE_HEADING
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from aerosurv_fdm.commands import fly_mavlink
 from aerosurv_fdm.commands.common import (
     RUNS_DIR,
     add_episode_options,
@@ -22,7 +23,6 @@ from aerosurv_fdm.commands.common import (
     seed_of,
 )
 from aerosurv_fdm.evaluate import Trajectory, evaluate
-from aerosurv_fdm.mavlink import session as mavlink_session
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--out", default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)
-    mavlink_session.add_arguments(p)
+    fly_mavlink.add_arguments(p)
     p.set_defaults(func=main)
 
 
@@ -121,8 +121,8 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: list[np.ndarr
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
     seed = seed_of(args, mission)
-    if mavlink_session.wants_mavlink(args):
-        emit(args, *mavlink_session.run_command(args, mission, seed))
+    if fly_mavlink.wants_mavlink(args):
+        emit(args, *fly_mavlink.run_command(args, mission, seed))
         return 0
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
     out.mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import sys
 from pathlib import Path
 
 from aerosurv_fdm.commands.common import add_mission_argument, load_mission
@@ -34,11 +35,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--signing-key", type=Path, default=None, metavar="FILE", help="sign commands with this key"
     )
     p.add_argument(
-        "--idle-timeout", type=float, default=30.0, help="give up after this long without traffic (s)"
+        "--idle-timeout", type=_seconds, default=30.0, help="give up after this long without traffic (s)"
     )
     p.add_argument("--json", action="store_true", help="print the pilot's counters as JSON at the end")
     p.add_argument("--verbose", action="store_true", help="log rejected input and refused commands")
     p.set_defaults(func=main)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be > 0")
+    return value
 
 
 def main(args: argparse.Namespace) -> int:
@@ -53,11 +64,9 @@ def main(args: argparse.Namespace) -> int:
     pilot = make_pilot(
         mission, make_policy(args.policy, mission, greedy=args.greedy), transport, seed, key, frame
     )
+    print(f"aerosurv pilot: waiting for the fleet at {args.link}", file=sys.stderr, flush=True)
     try:
-        pilot.run(idle_timeout_s=args.idle_timeout)
-    except TimeoutError as exc:
-        print(f"aerosurv pilot: {exc}")
-        return 1
+        pilot.run(idle_timeout_s=args.idle_timeout, what=f"the fleet at {args.link}")
     finally:
         transport.close()
     result = {

@@ -32,8 +32,17 @@ class MavlinkConfig:
         hi=20.0,
         doc="GUIDED_CHANGE_HEADING param3 (ArduPlane: centripetal accel; 5.66 = 30 deg bank)",
     )
+    loiter_radius_m: float = param(
+        2500.0,
+        lo=-32767.0,
+        hi=32767.0,
+        doc="WP_LOITER_RAD: orbit radius of LOITER, RTL and GUIDED (positive clockwise, as ArduPlane)",
+    )
     ack_timeout_s: float = param(0.5, lo=0.01, hi=10.0, doc="pilot: wall time before a command is resent")
     retries: int = param(3, lo=0, hi=10, doc="pilot: resends of a command without ACK")
     lockstep_timeout_s: float = param(
         10.0, lo=0.1, hi=600.0, doc="fleet: wall time it waits at a decision point for the pilot's commands"
+    )
+    connect_timeout_s: float = param(
+        30.0, lo=0.5, hi=3600.0, doc="fleet and pilot: wall time they wait for each other before giving up"
     )

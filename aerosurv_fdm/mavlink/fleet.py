@@ -1,15 +1,18 @@
 """The fleet: every searcher and the sentinel as MAVLink vehicles over one flight, on one or more links.
 
-Why: this is the simulator side of a real deployment. It streams telemetry at the configured
-rates (wall clock, so a ground station sees the rates it expects whatever the speed), answers
-and routes commands to the addressed vehicle, and holds each decision point until the pilot's
-commands for it have arrived (lock-step), so no decision is lost at any speed.
+Why: this is the simulator side of a real deployment. It streams telemetry at each link's rates
+(wall clock, so a ground station sees the rates it expects whatever the speed), answers and
+routes messages to the addressed vehicle, turns what they accept into flight (a course, an orbit
+for RTL / LOITER / CIRCLE / a go-to point, a bank limit), and holds each decision point until
+the pilot's commands for every searcher it flies have arrived (lock-step), so no decision is lost
+at any speed. A searcher an operator holds is flown by its guidance and never waited for; it
+stays a teammate at its real position in everyone's picture.
 
-Decision points: at each one every vehicle sends GLOBAL_POSITION_INT, ATTITUDE and VFR_HUD
-stamped with the decision time (time_boot_ms = k * dt exactly) followed by ADSB_VEHICLE;
-telemetry inside a leg is stamped strictly before the next decision time, and an episode's
-final point is announced by STATUSTEXT instead, so a pilot can recognise a decision from the
-traffic alone.
+Decision points: at each one the searchers send GLOBAL_POSITION_INT stamped with the decision
+time (time_boot_ms = k * dt exactly), then the sentinel sends ADSB_VEHICLE, all in one datagram;
+telemetry inside a leg is stamped strictly before the next decision time, and an episode's end
+is announced by STATUSTEXT from every vehicle instead, so a pilot can recognise a decision from
+the traffic alone.
 """
 
 from __future__ import annotations
@@ -21,15 +24,24 @@ import time
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.config import MavlinkConfig
+from aerosurv_fdm import guidance
+from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.mavlink import link, modes, params, telemetry
+from aerosurv_fdm.mavlink.control import Guidance
 from aerosurv_fdm.mavlink.flight import Flight
+from aerosurv_fdm.mavlink.mission_items import MissionLists
+from aerosurv_fdm.mavlink.streams import Streams, default_rates
+from aerosurv_fdm.mavlink.telemetry import AircraftState, TargetReport
 from aerosurv_fdm.mavlink.tlog import TlogWriter
-from aerosurv_fdm.mavlink.vehicle import MODE_GUIDED, AircraftState, TargetReport, VehicleEndpoint
+from aerosurv_fdm.mavlink.vehicle import VehicleEndpoint
 from aerosurv_fdm.world.base import Episodes, Outcome
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 log = logging.getLogger("aerosurv.mavlink")
 
@@ -37,32 +49,18 @@ SENTINEL_ORBIT_KM = 5.0
 SENTINEL_SPEED_MS = 60.0
 RUN_COMPLETE = "aerosurv: run complete"
 BURST_REPEAT_S = 0.5
+LOITER_KINDS = frozenset({"loiter", "home", "point"})  # orbits whose radius is WP_LOITER_RAD unless given
 
 
 @dataclass
 class Port:
-    """One link of the fleet with its own parser (its own signing streams and error counters)."""
+    """One link of the fleet: its own parser (signing streams, error counters) and telemetry schedule."""
 
     name: str
     transport: link.Transport
     parser: link.Parser
+    streams: Streams
     heard: set[tuple[int, int]] = field(default_factory=set)
-
-
-class Rate:
-    """A wall-clock schedule that keeps its average rate (next = previous due + period)."""
-
-    def __init__(self, hz: float, now: float) -> None:
-        self.period = 1.0 / hz
-        self.next = now
-
-    def due(self, now: float) -> bool:
-        if now < self.next:
-            return False
-        self.next += self.period
-        if self.next < now:  # fell more than a period behind: resynchronise rather than burst
-            self.next = now + self.period
-        return True
 
 
 class Fleet:
@@ -70,62 +68,70 @@ class Fleet:
 
     def __init__(
         self,
-        cfg: MavlinkConfig,
+        mission: Mission,
         flight: Flight,
-        n: int,
         key: bytes | None = None,
         tlog: TlogWriter | None = None,
         speed: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        self.cfg, self.flight, self.n = cfg, flight, n
-        self.key, self.tlog, self.speed = key, tlog, speed
-        centre_lat, centre_lon = flight.frame.ref_lat_deg, flight.frame.ref_lon_deg
-        home = AircraftState(centre_lat, centre_lon, 0.0, 0.0, 0.0)
+        cfg = mission.mavlink
+        self.cfg, self.flight, self.n = cfg, flight, mission.searchers.count
+        self.key, self.tlog, self.speed, self.clock = key, tlog, speed, clock
+        frame = flight.frame
+        centre = (frame.ref_lat_deg, frame.ref_lon_deg)
+        lat, lon = frame.to_geodetic(flight.home_xy[:, 0], flight.home_xy[:, 1])
+        area_m = mission.area.radius_km * 1000.0
+
+        def endpoint(sysid: int, link_id: int, home: tuple[float, float], table: params.Table, alt_m: float,
+                     guidable: bool) -> VehicleEndpoint:
+            return VehicleEndpoint(link.Codec(sysid, 1, key, link_id=link_id), guidable,
+                                   AircraftState(*home, 0.0, 0.0, 0.0), table,
+                                   MissionLists(home, centre, area_m, alt_m), cfg.pilot_sysid)
+
         self.searchers = [
-            VehicleEndpoint(
-                link.Codec(cfg.first_searcher_sysid + i, 1, key, link_id=i),
-                True,
-                home,
-                {"SYSID_THISMAV": cfg.first_searcher_sysid + i, "SYSID_MYGCS": cfg.pilot_sysid},
-            )
-            for i in range(n)
+            endpoint(s, i, (float(lat[i]), float(lon[i])), params.searcher_table(mission, s), mission.jsbsim.altitude_m,
+                     True)
+            for i, s in enumerate(range(cfg.first_searcher_sysid, cfg.first_searcher_sysid + self.n))
         ]
-        self.sentinel = VehicleEndpoint(
-            link.Codec(cfg.sentinel_sysid, 1, key, link_id=n),
-            False,
-            home,
-            {"SYSID_THISMAV": cfg.sentinel_sysid},
-        )
+        self.sentinel = endpoint(cfg.sentinel_sysid, self.n, centre, params.sentinel_table(mission, cfg.sentinel_sysid),
+                                 cfg.sentinel_alt_m, False)
         self.vehicles = {v.sysid: v for v in [*self.searchers, self.sentinel]}
+        self._index = {v.sysid: i for i, v in enumerate(self.searchers)}
+        self._orbit_entry: dict[int, tuple[int, float, float, float]] = {}  # i -> (serial, x, y, heading) at entry
         self.ports: list[Port] = []
         self.peers: list[Callable[[], None]] = []  # in-process clients polled while the fleet waits
         self.stats: Counter[str] = Counter()
-        now = time.monotonic()
-        self.rates = {
-            "status": Rate(cfg.status_hz, now),
-            "gps": Rate(cfg.gps_hz, now),
-            "position": Rate(cfg.position_hz, now),
-        }
         self.sim_s = 0.0
+        self._expected: tuple[Port, int, str] | None = None
 
     def add_link(self, name: str, transport: link.Transport) -> Port:
-        port = Port(name, transport, link.Parser(self.key))
+        rates = default_rates(self.cfg)
+        reporters = set(self.vehicles) if self.cfg.adsb_from == "all" else {self.sentinel.sysid}
+        defaults = {
+            s: {k: hz for k, hz in rates.items() if k != "ADSB_VEHICLE" or s in reporters} for s in self.vehicles
+        }
+        port = Port(name, transport, link.Parser(self.key), Streams(defaults, self.clock()))
         self.ports.append(port)
         return port
 
     # --- output ---------------------------------------------------------------------------------
 
     def _send(self, frames: list[bytes], ports: list[Port] | None = None) -> None:
-        for frame in frames:
-            for port in self.ports if ports is None else ports:
-                port.transport.send(frame)
-            if self.tlog is not None:
+        """Frames as one datagram to each port (all by default); every frame into the tlog once."""
+        if not frames:
+            return
+        if self.tlog is not None:
+            for frame in frames:
                 self.tlog.write(frame)
+        datagram = b"".join(frames)
+        for port in self.ports if ports is None else ports:
+            port.transport.send(datagram)
 
     def _state(self, sysid: int) -> AircraftState:
         v = self.vehicles[sysid]
         if v is not self.sentinel:
-            return self.flight.searcher(self.searchers.index(v))
+            return self.flight.searcher(self._index[sysid])
         angle = self.sim_s * SENTINEL_SPEED_MS / (SENTINEL_ORBIT_KM * 1000.0)
         lat, lon = self.flight.frame.to_geodetic(
             np.array(SENTINEL_ORBIT_KM * math.cos(angle)), np.array(SENTINEL_ORBIT_KM * math.sin(angle))
@@ -138,43 +144,71 @@ class Fleet:
         lat, lon, course, speed = self.flight.ufv()
         return TargetReport(lat, lon, self.cfg.ufv_alt_m, course, speed, self.cfg.ufv_icao)
 
-    def _reporters(self) -> list[VehicleEndpoint]:
-        return list(self.vehicles.values()) if self.cfg.adsb_from == "all" else [self.sentinel]
+    def _streamed(self, sysid: int, name: str, made: dict[tuple[int, str], bytes]) -> bytes:
+        """One streamed message of one vehicle, built once per telemetry round (`made`)."""
+        key = (sysid, name)
+        if key in made:
+            return made[key]
+        v, time_ms = self.vehicles[sysid], int(self.sim_s * 1000.0)
+        if name == "HEARTBEAT":
+            frame = telemetry.heartbeat(v.codec, v.mode)
+        elif name == "SYS_STATUS":
+            frame = telemetry.sys_status(v.codec)
+        elif name == "ADSB_VEHICLE":
+            if "target" not in made:
+                made["target"] = self._target()
+            frame = telemetry.adsb(v.codec, made["target"])
+        else:
+            state_key = (sysid, "state")
+            if state_key not in made:
+                made[state_key] = self._state(sysid)
+            st = made[state_key]
+            if name == "GPS_RAW_INT":
+                frame = telemetry.gps_raw(v.codec, st, time_ms)
+            elif name == "GLOBAL_POSITION_INT":
+                v.boot_ms = time_ms
+                frame = telemetry.global_position(v.codec, st, time_ms, v.home.alt_m)
+            elif name == "ATTITUDE":
+                frame = telemetry.attitude(v.codec, st, time_ms)
+            else:
+                frame = telemetry.vfr_hud(v.codec, st)
+        made[key] = frame
+        return frame
 
     def telemetry(self, now: float) -> None:
-        """Whatever is due on the wall-clock schedules."""
-        time_ms = int(self.sim_s * 1000.0)
-        frames: list[bytes] = []
-        status, gps, position = (self.rates[k].due(now) for k in ("status", "gps", "position"))
-        if status:
-            target = self._target()
-            for v in self.vehicles.values():
-                frames += [v.heartbeat(), v.sys_status()]
-            frames += [v.adsb(target) for v in self._reporters()]
-        if gps or position:
-            for sysid, v in self.vehicles.items():
-                st = self._state(sysid)
-                if gps:
-                    frames.append(v.gps_raw(st, time_ms))
-                if position:
-                    frames += v.position(st, time_ms)
-        if frames:
-            self._send(frames)
+        """Whatever is due on each link's schedule."""
+        made: dict = {}
+        for port in self.ports:
+            due = port.streams.due(now)
+            if due:
+                frames = [self._streamed(sysid, name, made) for sysid, name in due]
+                port.transport.send(b"".join(frames))
+        if self.tlog is not None:
+            for frame in made.values():
+                if isinstance(frame, bytes):
+                    self.tlog.write(frame)
 
     def decision_burst(self) -> None:
-        """Exact positions at the decision time from every vehicle, then the sentinel's UFV report.
+        """Exact positions of the searchers at the decision time, then the sentinel's UFV report.
 
-        Only what a pilot needs; ATTITUDE, VFR_HUD and the other ADSB reports keep their wall-clock rates.
+        Only what a pilot needs; everything else keeps its wall-clock rates. Nobody listening, nothing built.
         """
+        if not self.ports and self.tlog is None:
+            return
         time_ms = int(round(self.sim_s * 1000.0))
-        frames = []
-        for sysid, v in self.vehicles.items():
-            frames.append(v.global_position(self._state(sysid), time_ms))
-        frames.append(self.sentinel.adsb(self._target()))
+        frames = [
+            telemetry.global_position(v.codec, st, time_ms, v.home.alt_m)
+            for v, st in zip(self.searchers, self.flight.searchers())
+        ]
+        frames.append(telemetry.adsb(self.sentinel.codec, self._target()))
+        for v in self.searchers:
+            v.boot_ms = time_ms
         self._send(frames)
 
-    def announce(self, text: str) -> None:
-        self._send([self.sentinel.statustext(text)])
+    def announce(self, text: str, everyone: bool = True) -> None:
+        """A STATUSTEXT from every vehicle (a ground station shows the selected vehicle's), or the sentinel's."""
+        senders = self.vehicles.values() if everyone else [self.sentinel]
+        self._send([telemetry.statustext(v.codec, text) for v in senders])
 
     # --- input ----------------------------------------------------------------------------------
 
@@ -218,46 +252,95 @@ class Fleet:
         if vehicle is None or not vehicle.for_me(msg):
             link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
-        reply = vehicle.handle(msg)
+        reply = vehicle.handle(msg, self.clock(), port.streams)
         self._send(reply.frames, [port])
-        if reply.guidance_changed and vehicle is not self.sentinel:
-            self._apply_guidance(self.searchers.index(vehicle))
+        self._send(reply.broadcast)
+        if reply.wanted:
+            made: dict = {}
+            self._send([self._streamed(vehicle.sysid, name, made) for name in reply.wanted], [port])
+        i = self._index.get(vehicle.sysid)
+        if i is None:
+            return
+        if reply.guidance_changed:
+            self._apply_guidance(i)
+        if reply.param:
+            self._apply_param(i, reply.param)
+
+    # --- guidance -------------------------------------------------------------------------------
 
     def _apply_guidance(self, i: int) -> None:
-        """Hand a GUIDED searcher's course (or the bearing to its point) to its autopilot."""
-        v = self.searchers[i]
-        if v.mode != MODE_GUIDED:
-            return
-        g = v.guidance
-        if g.course_deg is not None:
+        """Hand searcher i's guidance to the flight: a course, an orbit, or nothing (hold the course)."""
+        g = self.searchers[i].guidance
+        if g.kind == "course":
             self.flight.steer_course(i, g.course_deg)
-        elif g.point is not None:
-            st = self.flight.searcher(i)
-            frame = self.flight.frame
-            x0, y0 = frame.to_plane(st.lat_deg, st.lon_deg)
-            x1, y1 = frame.to_plane(*g.point)
-            if math.hypot(x1 - x0, y1 - y0) > 1e-3:
-                heading = math.atan2(y1 - y0, x1 - x0)
-                self.flight.steer_course(i, float(frame.true_course_deg(heading, st.lat_deg, st.lon_deg)))
+        else:
+            self.flight.follow(i, None if g.kind == "none" else self._orbit(i, g))
+
+    def _orbit(self, i: int, g: Guidance) -> guidance.Orbit:
+        """The orbit a guidance kind means, with WP_LOITER_RAD and ROLL_LIMIT_DEG as they are now."""
+        table = self.searchers[i].params
+        radius_m = table["WP_LOITER_RAD"]
+        if g.kind == "point":
+            x, y = self.flight.frame.to_plane(*g.point)
+            return guidance.loiter(float(x), float(y), g.radius_m or radius_m)
+        if g.kind == "home":
+            hx, hy = self.flight.home_xy[i]
+            return guidance.loiter(float(hx), float(hy), radius_m)
+        entry = self._orbit_entry.get(i)
+        if entry is None or entry[0] != g.serial:  # loiter and circle start where the mode was entered
+            entry = self._orbit_entry[i] = (g.serial, *self.flight.position(i))
+        _, x, y, heading = entry
+        if g.kind == "circle":
+            return guidance.circle(x, y, heading, self.flight.speed_ms, table["ROLL_LIMIT_DEG"])
+        return guidance.loiter(x, y, radius_m)
+
+    def _apply_param(self, i: int, name: str) -> None:
+        """A parameter that changed takes effect in flight."""
+        v = self.searchers[i]
+        if name == "ROLL_LIMIT_DEG":
+            self.flight.set_bank_limit(i, v.params[name])
+        if (name == "ROLL_LIMIT_DEG" and v.guidance.kind == "circle") or (
+            name == "WP_LOITER_RAD" and v.guidance.kind in LOITER_KINDS
+        ):
+            self._apply_guidance(i)
+
+    # --- episodes -------------------------------------------------------------------------------
 
     def idle(self, seconds: float) -> None:
         """Serve links, in-process peers and telemetry for up to `seconds` of wall time."""
         for peer in self.peers:
             peer()
         self.service(seconds)
-        self.telemetry(time.monotonic())
+        self.telemetry(self.clock())
 
-    # --- episodes -------------------------------------------------------------------------------
+    def expect_client(self, port: Port, sysid: int, what: str) -> None:
+        """The first episode starts only once `sysid` is heard on `port` (AerosurvError after connect_timeout_s)."""
+        self._expected = (port, sysid, what)
+
+    def _await_client(self) -> None:
+        port, sysid, what = self._expected
+        deadline = self.clock() + self.cfg.connect_timeout_s
+        while not any(s == sysid for s, _ in port.heard):
+            if self.clock() > deadline:
+                raise AerosurvError(f"no {what} heard on {port.name} in {self.cfg.connect_timeout_s:g} s")
+            self.idle(0.05)
+        self._expected = None
+
+    def _flown_by_pilot(self, i: int) -> bool:
+        return self.searchers[i].control.held_by is None
 
     def _await_decisions(self, before: list[int]) -> None:
-        start = burst = time.monotonic()
+        start = burst = self.clock()
         while True:
-            missing = [i for i, v in enumerate(self.searchers) if v.decisions == before[i]]
+            missing = [
+                i for i, v in enumerate(self.searchers) if self._flown_by_pilot(i) and v.decisions == before[i]
+            ]
             if not missing:
                 return
-            now = time.monotonic()
+            now = self.clock()
             if now - burst > BURST_REPEAT_S:  # a pilot that joined late or lost a datagram gets it again
                 burst = now
+                self._send([telemetry.heartbeat(v.codec, v.mode) for v in self.searchers])
                 self.decision_burst()
             if now - start > self.cfg.lockstep_timeout_s:
                 self.stats["missed_decisions"] += len(missing)
@@ -268,10 +351,10 @@ class Fleet:
     def _fly_leg(self, epoch_s: float) -> None:
         """Fly to the next decision point, paced by `speed` (None = as fast as possible)."""
         dt = self.flight.dt_s
-        last = time.monotonic()
+        last = self.clock()
         flown = 0.0
         while True:
-            now = time.monotonic()
+            now = self.clock()
             step = dt if self.speed is None else (now - last) * self.speed
             last = now
             closed = self.flight.advance(step)
@@ -281,24 +364,32 @@ class Fleet:
                 return
             self.idle(0.0 if self.speed is None else min(0.02, dt / self.speed))
 
+    def _restore(self) -> None:
+        """After a reset: the bank limits set over MAVLink, and the guidance of every searcher not in AUTO."""
+        for i, v in enumerate(self.searchers):
+            self.flight.set_bank_limit(i, v.params["ROLL_LIMIT_DEG"])
+            if v.mode != modes.AUTO:
+                self._apply_guidance(i)
+
     def fly_episode(
         self, episode: Episodes, index: int, act: Callable[[], np.ndarray] | None, deltas_rad: np.ndarray
     ) -> tuple[int, int]:
         """One episode: (outcome, decision steps); `act` = direct guidance, None = wait for MAVLink."""
         truth = self.flight.reset(episode)
-        self.telemetry(time.monotonic())  # heartbeats first: a new client learns modes before deciding
+        self._restore()
+        self.telemetry(self.clock())  # heartbeats first: a new client learns modes before deciding
+        if self._expected is not None:
+            self._await_client()
         while truth.running[0]:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]
-            actions = act() if act is not None else None
-            if act is None:
+            if act is not None:
+                actions = act()
+                for i, v in enumerate(self.searchers):
+                    if v.mode == modes.AUTO:  # the policy flies it
+                        self.flight.steer_delta(i, float(deltas_rad[actions[0, i]]))
+            else:
                 self._await_decisions(before)
-            for i, v in enumerate(self.searchers):
-                if v.mode == MODE_GUIDED:
-                    if v.guidance.point is not None or int(truth.t[0]) == 0:  # re-aim; or a held course
-                        self._apply_guidance(i)  # after a reset (the rest were applied when received)
-                elif actions is not None:
-                    self.flight.steer_delta(i, float(deltas_rad[actions[0, i]]))
             self._fly_leg(self.sim_s)
             truth = self.flight.truth
         outcome, steps = int(truth.outcome[0]), int(truth.t[0])
@@ -308,7 +399,7 @@ class Fleet:
     def finish(self) -> None:
         """Tell every client the run is over (three times: UDP may drop one)."""
         for _ in range(3):
-            self.announce(RUN_COMPLETE)
+            self.announce(RUN_COMPLETE, everyone=False)
             self.idle(0.0)
 
     def counters(self) -> dict[str, int]:

@@ -15,8 +15,10 @@ import os
 
 os.environ["MAVLINK20"] = "1"  # before the dialect import: MAVLink 2 framing and signing
 
+import binascii  # noqa: E402
 import hashlib  # noqa: E402
 import hmac  # noqa: E402
+import inspect  # noqa: E402
 import ipaddress  # noqa: E402
 import logging  # noqa: E402
 import select  # noqa: E402
@@ -28,6 +30,8 @@ from collections.abc import Iterable  # noqa: E402
 from typing import Any, Protocol  # noqa: E402
 
 from pymavlink.dialects.v20 import ardupilotmega as _mav  # noqa: E402
+
+from aerosurv_fdm.errors import AerosurvError  # noqa: E402
 
 Message = Any  # a pymavlink message object; typed loosely so no other module needs pymavlink
 log = logging.getLogger("aerosurv.mavlink")
@@ -75,11 +79,39 @@ RESULT_TEMPORARILY_REJECTED = _mav.MAV_RESULT_TEMPORARILY_REJECTED
 MSG_ID_SET_MODE = _mav.MAVLINK_MSG_ID_SET_MODE
 MSG_ID_AUTOPILOT_VERSION = _mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION
 MSG_ID_HOME_POSITION = _mav.MAVLINK_MSG_ID_HOME_POSITION
-CAPABILITIES = (
+CMD_NAV_WAYPOINT = _mav.MAV_CMD_NAV_WAYPOINT
+CMD_NAV_LOITER_UNLIM = _mav.MAV_CMD_NAV_LOITER_UNLIM
+CMD_NAV_RETURN_TO_LAUNCH = _mav.MAV_CMD_NAV_RETURN_TO_LAUNCH
+CMD_NAV_FENCE_CIRCLE_INCLUSION = _mav.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION
+CMD_NAV_RALLY_POINT = _mav.MAV_CMD_NAV_RALLY_POINT
+CMD_MISSION_START = _mav.MAV_CMD_MISSION_START
+CMD_COMPONENT_ARM_DISARM = _mav.MAV_CMD_COMPONENT_ARM_DISARM
+CMD_DO_CHANGE_SPEED = _mav.MAV_CMD_DO_CHANGE_SPEED
+CMD_DO_SET_HOME = _mav.MAV_CMD_DO_SET_HOME
+CMD_SET_MESSAGE_INTERVAL = _mav.MAV_CMD_SET_MESSAGE_INTERVAL
+CMD_GET_MESSAGE_INTERVAL = _mav.MAV_CMD_GET_MESSAGE_INTERVAL
+
+MISSION_TYPE_MISSION = _mav.MAV_MISSION_TYPE_MISSION
+MISSION_TYPE_FENCE = _mav.MAV_MISSION_TYPE_FENCE
+MISSION_TYPE_RALLY = _mav.MAV_MISSION_TYPE_RALLY
+MISSION_ACCEPTED = _mav.MAV_MISSION_ACCEPTED
+MISSION_DENIED = _mav.MAV_MISSION_DENIED
+MISSION_UNSUPPORTED = _mav.MAV_MISSION_UNSUPPORTED
+MISSION_INVALID_SEQUENCE = _mav.MAV_MISSION_INVALID_SEQUENCE
+MISSION_INVALID = _mav.MAV_MISSION_INVALID
+
+SEVERITY_WARNING = _mav.MAV_SEVERITY_WARNING
+SEVERITY_INFO = _mav.MAV_SEVERITY_INFO
+
+CAPABILITIES = (  # what the vehicles really do (AUTOPILOT_VERSION); no FTP, no offboard position targets
     _mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2
     | _mav.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
     | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT
-    | _mav.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
+    | _mav.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | _mav.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
 )
 SENSORS_PRESENT = (
     _mav.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -108,19 +140,26 @@ ADSB_FLAGS = (
 )
 GPS_FIX_3D = _mav.GPS_FIX_TYPE_3D_FIX
 PARAM_TYPE_REAL32 = _mav.MAV_PARAM_TYPE_REAL32
+PARAM_TYPE_INT16 = _mav.MAV_PARAM_TYPE_INT16
 
 SIGNED_FLAG = _mav.MAVLINK_IFLAG_SIGNED
 SIGNING_EPOCH_S = 1420070400  # 2015-01-01T00:00:00Z, the origin of signing timestamps
 UNSIGNED_OK = frozenset({"HEARTBEAT", "RADIO_STATUS"})  # harmless ids accepted without a signature
 
 
-class LinkError(RuntimeError):
-    """A connection string or link that cannot be used, with what to change."""
+class LinkError(AerosurvError):
+    """A connection string or link that cannot be used, with what to change (a user error: rc 2)."""
 
 
 def message_id(name: str) -> int:
     """MAVLink id of a message name ('HEARTBEAT' -> 0)."""
     return getattr(_mav, f"MAVLINK_MSG_ID_{name}")
+
+
+def message_name(msgid: int) -> str | None:
+    """Name of a message id ('HEARTBEAT'), None if the dialect has no such message."""
+    cls = _mav.mavlink_map.get(msgid)
+    return cls.msgname if cls is not None else None
 
 
 def command_name(command: int) -> str:
@@ -134,12 +173,91 @@ def signing_timestamp(now_s: float | None = None) -> int:
     return int(((time.time() if now_s is None else now_s) - SIGNING_EPOCH_S) * 100_000)
 
 
-def _message_class(name: str) -> type:
-    return _mav.mavlink_map[message_id(name)]
+_REVERSED = bytes(int(f"{b:08b}"[::-1], 2) for b in range(256))
+
+
+def x25_crc(data: bytes) -> int:
+    """MAVLink's CRC-16/MCRF4XX, computed in C.
+
+    Why not pymavlink's x25crc: it loops over the bytes in Python (about 4 us a frame). MCRF4XX is the
+    bit-reflected form of CRC-16/CCITT, so binascii.crc_hqx over bit-reversed bytes, reversed back, is it.
+    """
+    crc = binascii.crc_hqx(data.translate(_REVERSED), 0xFFFF)
+    return _REVERSED[crc >> 8] | _REVERSED[crc & 0xFF] << 8
+
+
+class _Layout:
+    """The wire layout of one message type, read once from pymavlink's generated class.
+
+    Encoding packs the fields with it directly (pymavlink builds a message object and a header object per
+    frame); decoding builds pymavlink's own message object from the unpacked payload.
+    """
+
+    def __init__(self, cls: type) -> None:
+        self.cls, self.name, self.msgid, self.crc_extra = cls, cls.msgname, cls.id, cls.crc_extra
+        self.struct = cls.unpacker
+        types = dict(zip(cls.fieldnames, cls.fieldtypes))
+        self.wire = [(f, n, types[f] == "char") for f, n in zip(cls.ordered_fieldnames, cls.array_lengths)]
+        self.scalar = all(n == 0 for _, n, _ in self.wire)
+        self.names = frozenset(cls.fieldnames)
+        sig = inspect.signature(cls.__init__).parameters
+        self.defaults = {f: p.default for f, p in sig.items() if p.default is not inspect.Parameter.empty}
+        self.msgid_bytes = struct.pack("<I", cls.id)[:3]
+
+    def values(self, fields: dict[str, Any]) -> list[Any]:
+        """Field values in wire order, arrays flattened; TypeError for unknown or missing fields."""
+        if not fields.keys() <= self.names:
+            raise TypeError(f"{self.name}: unknown fields {sorted(fields.keys() - self.names)}")
+        out: list[Any] = []
+        for name, length, char in self.wire:
+            value = fields[name] if name in fields else self.defaults.get(name, _MISSING)
+            if value is _MISSING:
+                raise TypeError(f"{self.name}: missing field {name!r}")
+            if length and not char:
+                out.extend(value)
+            else:
+                out.append(value.encode() if char and isinstance(value, str) else value)
+        return out
+
+    def message(self, payload: bytes) -> Message:
+        """pymavlink's message object for a payload (zero-extended or cut to the struct size, as pymavlink)."""
+        size = self.struct.size
+        t = self.struct.unpack(payload[:size] if len(payload) >= size else payload + bytes(size - len(payload)))
+        cls = self.cls
+        if self.scalar:
+            values = [t[o] for o in cls.orders]
+        else:
+            values, lengths = [], cls.lengths
+            for o in cls.orders:
+                tip = sum(lengths[:o])
+                n = lengths[o]
+                values.append(t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]))
+        return cls(*[v.rstrip(b"\0") if isinstance(v, bytes) else v for v in values])
+
+
+_MISSING = object()
+_LAYOUTS: dict[int, _Layout] = {}
+
+
+def _layout(msgid: int) -> _Layout | None:
+    lay = _LAYOUTS.get(msgid)
+    if lay is None:
+        cls = _mav.mavlink_map.get(msgid)
+        if cls is None:
+            return None
+        lay = _LAYOUTS[msgid] = _Layout(cls)
+    return lay
+
+
+_HEADER = struct.Struct("<BBBBBBB3s")
+_SIGN_BLOCK = struct.Struct("<BQ")
 
 
 class Codec:
-    """Frame encoder of one (system, component): its own sequence counter, optional signing."""
+    """Frame encoder of one (system, component): its own sequence counter, optional signing.
+
+    Frames are byte-identical to pymavlink's (tested), at a quarter of the cost.
+    """
 
     def __init__(
         self,
@@ -150,21 +268,27 @@ class Codec:
         timestamp: int | None = None,
     ) -> None:
         self.sysid, self.compid = sysid, compid
-        self._mav = _mav.MAVLink(None, sysid, compid)
-        if key is not None:
-            self._mav.signing.secret_key = key
-            self._mav.signing.link_id = link_id
-            self._mav.signing.timestamp = signing_timestamp() if timestamp is None else timestamp
-            self._mav.signing.sign_outgoing = True
+        self.seq = 0
+        self.key, self.link_id = key, link_id
+        self.timestamp = (signing_timestamp() if timestamp is None else timestamp) if key is not None else 0
 
     def encode(self, name: str, **fields: Any) -> bytes:
         """One frame of message `name`; raises ValueError for field values the wire cannot carry."""
-        msg = _message_class(name)(**fields)
+        lay = _layout(message_id(name))
         try:
-            frame = msg.pack(self._mav)
-        except struct.error as exc:
+            payload = lay.struct.pack(*lay.values(fields))
+        except (struct.error, OverflowError) as exc:
             raise ValueError(f"{name}: field out of range: {exc}") from None
-        self._mav.seq = (self._mav.seq + 1) % 256
+        payload = payload.rstrip(b"\0") or payload[:1]  # MAVLink 2 drops trailing zero bytes, keeps one
+        signed = self.key is not None
+        head = _HEADER.pack(0xFD, len(payload), signed, 0, self.seq, self.sysid, self.compid, lay.msgid_bytes)
+        self.seq = (self.seq + 1) & 0xFF
+        body = head + payload
+        frame = body + struct.pack("<H", x25_crc(body[1:] + bytes((lay.crc_extra,))))
+        if signed:
+            frame += _SIGN_BLOCK.pack(self.link_id, self.timestamp)[:7]
+            frame += hashlib.sha256(self.key + frame).digest()[:6]
+            self.timestamp += 1
         return frame
 
 
@@ -238,16 +362,26 @@ class Parser:
 
     Each datagram is parsed on its own (a truncated frame cannot swallow the next datagram's
     first frame); with a key, only signed frames that pass the HMAC-first check are returned,
-    except the harmless ids in `unsigned_ok`.
+    except the harmless ids in `unsigned_ok`. Frames of the ids in `ignore` are skipped unread
+    (a client that needs only a few messages does not decode the rest).
+
+    Well-formed frames take a fast path (C-speed CRC, one struct unpack); from the first frame that
+    is not plainly good (garbage, bad CRC or flags, unknown id, truncation, a signature that does not
+    verify) the rest of the datagram goes through pymavlink's robust parser, which classifies it.
+    Both paths give the same messages (tested against pymavlink itself).
     """
 
-    def __init__(self, key: bytes | None = None, unsigned_ok: Iterable[str] = UNSIGNED_OK) -> None:
+    def __init__(
+        self, key: bytes | None = None, unsigned_ok: Iterable[str] = UNSIGNED_OK, ignore: Iterable[str] = ()
+    ) -> None:
         self._mav = _VerifiedMAVLink(None)
         self._mav.robust_parsing = True
         self.stats: Counter[str] = Counter()
         self.signing = key is not None
+        self._allowed = frozenset(message_id(name) for name in unsigned_ok)
+        self._ignore = frozenset(message_id(name) for name in ignore)
         if key is not None:
-            allowed = frozenset(message_id(name) for name in unsigned_ok)
+            allowed = self._allowed
             self._mav.signing.secret_key = key
             self._mav.signing.timestamp = signing_timestamp()
             self._mav.signing.allow_unsigned_callback = lambda _mav_obj, msgid: msgid in allowed
@@ -257,17 +391,56 @@ class Parser:
         self._mav.buf_index = 0
         self._mav.expected_length = _mav.HEADER_LEN_V1 + 2
 
+    def _fast(self, buf: bytes, i: int) -> tuple[Message | None, int]:
+        """(message or None if skipped, frame length) of a plainly good frame at i; (None, 0) otherwise."""
+        if len(buf) - i < 12 or buf[i] != 0xFD or buf[i + 2] > 1:
+            return None, 0
+        plen, signed = buf[i + 1], buf[i + 2]
+        total = 12 + plen + (13 if signed else 0)
+        if i + total > len(buf):
+            return None, 0
+        msgid = buf[i + 7] | buf[i + 8] << 8 | buf[i + 9] << 16
+        if msgid in self._ignore:
+            return None, total
+        lay = _layout(msgid)
+        end = i + 10 + plen
+        if lay is None or x25_crc(buf[i + 1 : end] + bytes((lay.crc_extra,))) != buf[end] | buf[end + 1] << 8:
+            return None, 0
+        frame = bytearray(buf[i : i + total])
+        src, comp = buf[i + 5], buf[i + 6]
+        sig_ok = False
+        if self.signing:
+            if signed:
+                if not self._mav.check_signature(frame, src, comp):
+                    return None, 0  # no state changed: the robust parser re-checks and counts why
+                sig_ok = True
+            elif msgid not in self._allowed:
+                return None, 0
+        try:
+            msg = lay.message(bytes(frame[10 : 10 + plen]))
+        except Exception:  # noqa: BLE001 - whatever the fast path cannot build, the robust parser judges
+            return None, 0
+        msg._signed = sig_ok
+        if sig_ok:
+            msg._link_id = frame[-13]
+        msg._msgbuf = frame
+        msg._payload = frame[6 : 10 + plen]
+        msg._crc = buf[end] | buf[end + 1] << 8
+        msg._header = _mav.MAVLink_header(msgid, signed, buf[i + 3], plen, buf[i + 4], src, comp)
+        return msg, total
+
     def feed(self, datagram: bytes) -> list[Message]:
         """Good messages in one datagram (zero or more frames)."""
-        self._reset()
-        try:
-            decoded = self._mav.parse_buffer(datagram) or []
-        except Exception as exc:  # noqa: BLE001 - a receiver must survive any input
-            count(self.stats, "parser_exception", repr(exc))
-            decoded = []
-        if self._mav.buf_len() > 0:
-            count(self.stats, "truncated", f"{self._mav.buf_len()} bytes left")
-        self._reset()
+        decoded, i = [], 0
+        while i < len(datagram):
+            msg, used = self._fast(datagram, i)
+            if not used:
+                break
+            i += used
+            if msg is not None:
+                decoded.append(msg)
+        if i < len(datagram):
+            decoded += self._robust(datagram[i:])
         good = []
         for msg in decoded:
             kind = msg.get_type()
@@ -275,11 +448,25 @@ class Parser:
                 count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
             elif kind.startswith("UNKNOWN"):
                 count(self.stats, "unknown_id", kind)
+            elif msg.get_msgId() in self._ignore:
+                continue
             else:
                 if self.signing and getattr(msg, "_signed", False) is False:
                     count(self.stats, "unsigned_accepted", kind)
                 good.append(msg)
         return good
+
+    def _robust(self, data: bytes) -> list[Message]:
+        self._reset()
+        try:
+            decoded = self._mav.parse_buffer(data) or []
+        except Exception as exc:  # noqa: BLE001 - a receiver must survive any input
+            count(self.stats, "parser_exception", repr(exc))
+            decoded = []
+        if self._mav.buf_len() > 0:
+            count(self.stats, "truncated", f"{self._mav.buf_len()} bytes left")
+        self._reset()
+        return decoded
 
 
 def frame_bytes(msg: Message) -> bytes:
@@ -344,8 +531,7 @@ class UdpLink:
         self.send_errors = 0
         self.bytes_sent = 0
         if kind == "udpin":
-            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            try:
+            try:  # no SO_REUSEADDR: on Linux it would let two processes share a UDP port silently
                 self._sock.bind((host, port))
             except OSError as exc:
                 self._sock.close()

@@ -5,7 +5,13 @@ the radio tells it. The pilot rebuilds the sentinel's picture from GLOBAL_POSITI
 searcher and the ADSB_VEHICLE report of the UFV, decides once per decision point (recognised
 by time_boot_ms = k * dt, see fleet.py), and sends COMMAND_INT MAV_CMD_GUIDED_CHANGE_HEADING
 with course over ground = reported course - action delta (a positive delta is a left turn).
+A searcher in AUTO is first switched to GUIDED (the pilot's mode for its own commands).
 Every command is resent until ACKed (bounded), and falls back to COMMAND_LONG on UNSUPPORTED.
+
+The operator's word wins: a searcher in a mode the pilot did not set (RTL, LOITER, CIRCLE, ...)
+is left alone, and one that answers TEMPORARILY_REJECTED (an operator holds it) gets no more
+commands, not even retries, until its HEARTBEAT shows AUTO again: the operator handed it back.
+It stays in the picture as a teammate, wherever it flies.
 """
 
 from __future__ import annotations
@@ -17,17 +23,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.geodesy import LocalFrame
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import link, modes
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
-from aerosurv_fdm.mavlink.vehicle import MODE_GUIDED
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome, Truth
 from aerosurv_fdm.world.episodes import decision_uniforms
 
 log = logging.getLogger("aerosurv.pilot")
+NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT")  # telemetry the decision does not need
 
 
 @dataclass
@@ -73,58 +80,40 @@ class Pilot:
         self.dt_ms = int(round(dt_s * 1000))
         self.transport, self.seed = transport, seed
         self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
-        self.parser = link.Parser(key)
+        self.parser = link.Parser(key, ignore=NOT_READ)
         self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
         self.fixes: dict[int, Fix] = {}
         self.modes: dict[int, int] = {}
+        self.held: set[int] = set()  # searchers an operator holds (they answered TEMPORARILY_REJECTED)
         self.ufv: dict[int, tuple[float, float, float]] = {}  # decision time -> lat, lon, course
-        self.last_fix_ms: dict[int, int] = {}
+        self.latest_fix_ms = -1
         self.decided_ms = -1
         self.pending: dict[tuple[int, int], Pending] = {}
         self._after_mode: dict[int, tuple[float, ...]] = {}
+        self._outbox: list[bytes] = []
         self.stats: Counter[str] = Counter()
         self.outcomes: list[str] = []
         self.episode, self.step = 0, 0  # which decision this is (the policy's random numbers)
+        self.heard = False  # anything valid from the fleet yet
         self.done = False
         self._next_heartbeat = 0.0
 
     # --- output ---------------------------------------------------------------------------------
-
-    def _send(self, frame: bytes) -> None:
-        self.transport.send(frame)
 
     def _command(self, p: Pending) -> None:
         fields = dict(target_system=p.sysid, target_component=1, command=p.command)
         a = p.params
         if p.as_int:
             frame = self.codec.encode(
-                "COMMAND_INT",
-                **fields,
-                frame=link.FRAME_GLOBAL,
-                current=0,
-                autocontinue=0,
-                param1=a[0],
-                param2=a[1],
-                param3=a[2],
-                param4=0.0,
-                x=0,
-                y=0,
-                z=0.0,
+                "COMMAND_INT", **fields, frame=link.FRAME_GLOBAL, current=0, autocontinue=0,
+                param1=a[0], param2=a[1], param3=a[2], param4=0.0, x=0, y=0, z=0.0,
             )
         else:
             frame = self.codec.encode(
-                "COMMAND_LONG",
-                **fields,
-                confirmation=p.tries - 1,
-                param1=a[0],
-                param2=a[1],
-                param3=a[2],
-                param4=0.0,
-                param5=0.0,
-                param6=0.0,
-                param7=0.0,
+                "COMMAND_LONG", **fields, confirmation=p.tries - 1, param1=a[0], param2=a[1], param3=a[2],
+                param4=0.0, param5=0.0, param6=0.0, param7=0.0,
             )
-        self._send(frame)
+        self._outbox.append(frame)
         p.sent_at = time.monotonic()
 
     def _issue(self, sysid: int, command: int, params: tuple[float, ...], as_int: bool = True) -> None:
@@ -136,7 +125,7 @@ class Pilot:
     def _heartbeat(self, now: float) -> None:
         if now >= self._next_heartbeat:
             self._next_heartbeat = now + 1.0
-            self._send(
+            self._outbox.append(
                 self.codec.encode(
                     "HEARTBEAT",
                     type=link.TYPE_ONBOARD_CONTROLLER,
@@ -171,6 +160,7 @@ class Pilot:
         datagrams = self.transport.recv(timeout)
         for datagram in datagrams:
             for msg in self.parser.feed(datagram):
+                self.heard = True
                 try:
                     self._handle(msg)
                 except Exception:  # noqa: BLE001 - the pilot must outlive any message
@@ -180,25 +170,29 @@ class Pilot:
         self._heartbeat(now)
         self._resend(now)
         self._maybe_decide()
+        if self._outbox:  # everything of this round in one datagram
+            self.transport.send(b"".join(self._outbox))
+            self._outbox.clear()
         return len(datagrams)
 
     def _handle(self, msg: link.Message) -> None:
         kind, src = msg.get_type(), msg.get_srcSystem()
-        if kind == "GLOBAL_POSITION_INT" and src in self.ids:
+        if kind == "GLOBAL_POSITION_INT":
+            if src not in self.ids:
+                return
             lat, lon, hdg = msg.lat / 1e7, msg.lon / 1e7, msg.hdg / 100.0
             if not (-90 <= lat <= 90 and -180 <= lon <= 180 and 0 <= hdg < 360):
                 self.stats["absurd_telemetry"] += 1
                 return
             self.fixes[src] = Fix(msg.time_boot_ms, lat, lon, hdg)
-            self.last_fix_ms[src] = msg.time_boot_ms
-        elif kind == "GLOBAL_POSITION_INT":
-            self.last_fix_ms[src] = msg.time_boot_ms
-        elif kind == "ADSB_VEHICLE" and msg.ICAO_address == self.cfg.ufv_icao and src in self.last_fix_ms:
-            self.ufv[self.last_fix_ms[src]] = (msg.lat / 1e7, msg.lon / 1e7, msg.heading / 100.0)
+            self.latest_fix_ms = msg.time_boot_ms
+        elif kind == "ADSB_VEHICLE" and msg.ICAO_address == self.cfg.ufv_icao and self.latest_fix_ms >= 0:
+            self.ufv[self.latest_fix_ms] = (msg.lat / 1e7, msg.lon / 1e7, msg.heading / 100.0)
         elif kind == "HEARTBEAT" and src in self.ids and msg.get_srcComponent() == 1:
             self.modes[src] = msg.custom_mode
-            if msg.custom_mode != MODE_GUIDED and (src, link.CMD_DO_SET_MODE) not in self.pending:
-                self._issue(src, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
+            if msg.custom_mode == modes.AUTO and src in self.held:
+                self.held.discard(src)  # the operator handed it back
+                log.info("pilot: %d is back in AUTO; flying it again", src)
         elif kind == "COMMAND_ACK" and msg.target_system == self.cfg.pilot_sysid:
             self._ack(src, msg.command, msg.result)
         elif kind == "STATUSTEXT" and src == self.cfg.sentinel_sysid:
@@ -222,35 +216,40 @@ class Pilot:
             self.stats["fallback_long"] += 1
             self._command(p)
             return
-        if result == link.RESULT_TEMPORARILY_REJECTED and p.tries <= self.cfg.retries:
-            p.tries += 1
-            self._command(p)
-            return
         del self.pending[(sysid, command)]
-        if command == link.CMD_GUIDED_CHANGE_HEADING and result == link.RESULT_FAILED:
+        if result == link.RESULT_TEMPORARILY_REJECTED:  # an operator holds it: back off, no retries
+            self.held.add(sysid)
+            self._after_mode.pop(sysid, None)
+            self.stats["backed_off"] += 1
+            log.info("pilot: an operator holds %d; leaving it alone until it is back in AUTO", sysid)
+        elif command == link.CMD_GUIDED_CHANGE_HEADING and result == link.RESULT_FAILED:
             log.info("pilot: %d is not in GUIDED; switching it and sending the course again", sysid)
             self.modes[sysid] = -1
             self._guide(sysid, p.params)
         elif command == link.CMD_DO_SET_MODE and result == link.RESULT_ACCEPTED:
-            self.modes[sysid] = MODE_GUIDED
+            self.modes[sysid] = modes.GUIDED
             if sysid in self._after_mode:
                 self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
         elif result != link.RESULT_ACCEPTED:
             log.warning("pilot: %s refused by %d (result %d)", link.command_name(command), sysid, result)
 
+    def _flies(self, sysid: int) -> bool:
+        """True if the policy flies this searcher: not held, and in AUTO or the pilot's GUIDED (or not yet seen)."""
+        return sysid not in self.held and self.modes.get(sysid, modes.AUTO) in (modes.AUTO, modes.GUIDED, -1)
+
     def _guide(self, sysid: int, params: tuple[float, ...]) -> None:
         """Send a heading change, or hold it until the searcher has ACKed the switch to GUIDED."""
-        if self.modes.get(sysid) == MODE_GUIDED:
+        if self.modes.get(sysid) == modes.GUIDED:
             self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, params)
             return
         self._after_mode[sysid] = params
         if (sysid, link.CMD_DO_SET_MODE) not in self.pending:
-            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(MODE_GUIDED), 0.0), as_int=False)
+            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(modes.GUIDED), 0.0), as_int=False)
 
     # --- deciding -------------------------------------------------------------------------------
 
     def _maybe_decide(self) -> None:
-        latest = max((f.time_ms for f in self.fixes.values()), default=-1)
+        latest = self.latest_fix_ms
         if latest <= self.decided_ms or latest % self.dt_ms != 0 or latest not in self.ufv:
             return
         fixes = [self.fixes.get(s) for s in self.ids]
@@ -265,23 +264,24 @@ class Pilot:
         self.step += 1
         self.stats["decisions"] += 1
         for sysid, fix, a in zip(self.ids, fixes, actions):
+            if not self._flies(sysid):
+                continue
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
             self._guide(sysid, (0.0, float(course), self.cfg.turn_accel_ms2))
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
         """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
-        lat = np.array([f.lat_deg for f in fixes])
-        lon = np.array([f.lon_deg for f in fixes])
+        lat = np.array([*(f.lat_deg for f in fixes), ufv[0]])
+        lon = np.array([*(f.lon_deg for f in fixes), ufv[1]])
+        course = np.array([*(f.course_deg for f in fixes), ufv[2]])
         x, y = self.frame.to_plane(lat, lon)
-        heading = self.frame.plane_heading(np.array([f.course_deg for f in fixes]), lat, lon)
-        ux, uy = self.frame.to_plane(ufv[0], ufv[1])
-        uh = self.frame.plane_heading(ufv[2], ufv[0], ufv[1])
+        heading = self.frame.plane_heading(course, lat, lon)
         return Truth(
-            searcher_xy=np.stack([x, y], axis=1)[None],
-            searcher_heading=np.asarray(heading)[None],
-            ufv_xy=np.array([[float(ux), float(uy)]]),
-            ufv_heading=np.array([float(uh)]),
+            searcher_xy=np.stack([x[:-1], y[:-1]], axis=1)[None],
+            searcher_heading=heading[None, :-1],
+            ufv_xy=np.array([[x[-1], y[-1]]]),
+            ufv_heading=heading[-1:],
             dest_xy=np.zeros((1, 2)),
             entry_xy=np.zeros((1, 2)),
             t=np.zeros(1, dtype=np.int64),
@@ -289,11 +289,12 @@ class Pilot:
             radius_km=0.0,
         )
 
-    def run(self, idle_timeout_s: float = 30.0) -> None:
-        """Own-process loop: poll until the fleet announces the end, or nothing arrives for a while."""
+    def run(self, idle_timeout_s: float = 30.0, what: str = "the fleet") -> None:
+        """Own-process loop: poll until the fleet announces the end; an AerosurvError after a silence."""
         last_traffic = time.monotonic()
         while not self.done:
             if self.poll(0.05):
                 last_traffic = time.monotonic()
             elif time.monotonic() - last_traffic > idle_timeout_s:
-                raise TimeoutError(f"pilot: nothing received for {idle_timeout_s:.0f} s")
+                state = "went silent" if self.heard else "never answered"
+                raise AerosurvError(f"{what} {state}: nothing received for {idle_timeout_s:g} s")

@@ -7,10 +7,6 @@ searchers; mavlink: the pilot commands them over MAVLink and the fleet obeys wha
 
 from __future__ import annotations
 
-import argparse
-import logging
-import math
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,12 +15,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.fleet import Fleet
-from aerosurv_fdm.mavlink.flight import make_flight
+from aerosurv_fdm.mavlink.flight import Flight, make_flight
 from aerosurv_fdm.mavlink.pilot import Pilot
-from aerosurv_fdm.mavlink.signing import load_key
 from aerosurv_fdm.mavlink.tlog import TlogWriter
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
@@ -32,144 +26,30 @@ from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 
 if TYPE_CHECKING:
+    from aerosurv_fdm.geodesy import LocalFrame
     from aerosurv_fdm.mission import Mission
 
 
 @dataclass
 class FlyOptions:
-    """What `aerosurv fly` adds for MAVLink (see `add_arguments`)."""
+    """How a MAVLink flight is wired."""
 
-    guidance: str = "direct"
-    gcs: list[str] | None = None
-    speed: float | None = None  # None = max
+    guidance: str = "direct"  # direct: the policy turns the searchers; mavlink: the pilot commands them
+    gcs: list[str] | None = None  # ground-station links
+    speed: float | None = None  # factor of real time; None = as fast as possible (lock-stepped)
     tlog: Path | None = None
     key: bytes | None = None
     pilot_link: str | None = None  # None = in-process pilot over a memory link
 
 
-def parse_speed(text: str) -> float:
-    """--speed: a positive factor of real time, or 'max' (infinity: lock-stepped, unpaced)."""
-    if text == "max":
-        return math.inf
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or 'max', got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError("speed must be > 0")
-    return value
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The MAVLink options of `aerosurv fly`; any of them sends the flight through `run_command`."""
-    g = p.add_argument_group("MAVLink (docs/mavlink.md)")
-    g.add_argument(
-        "--guidance",
-        choices=("direct", "mavlink"),
-        default=None,
-        help="direct: the policy turns the searchers; mavlink: the pilot commands them over MAVLink",
-    )
-    g.add_argument(
-        "--gcs",
-        action="append",
-        default=[],
-        metavar="URL",
-        help="stream the fleet to a ground station, e.g. udpout:127.0.0.1:14550 (repeatable)",
-    )
-    g.add_argument(
-        "--speed",
-        type=parse_speed,
-        default=None,
-        metavar="X|max",
-        help="1 = real time, 60 = a minute per second, max = lock-stepped as fast as possible "
-        "(default: 1 with --gcs, else max)",
-    )
-    g.add_argument(
-        "--tlog", type=Path, default=None, help="write every frame sent and received to this .tlog"
-    )
-    g.add_argument(
-        "--signing-key",
-        type=Path,
-        default=None,
-        metavar="FILE",
-        help="MAVLink2 signing key file (aerosurv keygen FILE); commands must then be signed",
-    )
-    g.add_argument(
-        "--pilot-link",
-        default=None,
-        metavar="URL",
-        help="with --guidance mavlink: serve an external `aerosurv pilot` here "
-        "(e.g. udpin:127.0.0.1:14560); default: in-process pilot",
-    )
-    g.add_argument(
-        "--verbose",
-        action="store_true",
-        help="log every kind of rejected input (first three of each, then every 1000th)",
-    )
-    g.add_argument(
-        "--backend",
-        choices=("jsbsim", "kinematic"),
-        default="jsbsim",
-        help="world flown behind the MAVLink vehicles (kinematic: fast, legs interpolated)",
-    )
-
-
-def wants_mavlink(args: argparse.Namespace) -> bool:
-    """True if any MAVLink option was given (the plain JSBSim logging path is taken otherwise)."""
-    return bool(
-        args.guidance
-        or args.gcs
-        or args.tlog
-        or args.speed
-        or args.signing_key
-        or args.pilot_link
-        or args.backend != "jsbsim"
-    )
-
-
-def options_from(args: argparse.Namespace) -> FlyOptions:
-    guidance = args.guidance or "direct"
-    if args.pilot_link and guidance != "mavlink":
-        raise AerosurvError("--pilot-link needs --guidance mavlink")
-    key = load_key(args.signing_key) if args.signing_key else None
-    speed = args.speed if args.speed is not None else (1.0 if args.gcs else math.inf)
-    return FlyOptions(
-        guidance, list(args.gcs), None if math.isinf(speed) else speed, args.tlog, key, args.pilot_link
-    )
-
-
-def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[dict[str, Any], str]:
-    """`aerosurv fly` with MAVLink options: (JSON summary, human text)."""
-    from aerosurv_fdm.policies.resolve import make_policy
-
-    logging.basicConfig(
-        level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
-    )
-    opts = options_from(args)
-    policy = make_policy(args.policy, mission, greedy=args.greedy)
-    quiet = getattr(args, "quiet", False)
-
-    def progress(e: int, outcome: int, steps: int) -> None:
-        if not quiet:
-            print(
-                f"episode {e}: {Outcome(outcome).name.lower()} after {steps} steps",
-                file=sys.stderr,
-                flush=True,
-            )
-
-    summary = fly(mission, policy, opts, args.episodes, seed, args.backend, on_episode=progress)
-    summary.pop("final_searcher_xy_km")
-    text = (
-        f"{opts.guidance} guidance, {args.backend} world, {args.episodes} episodes "
-        f"in {summary['wall_s']:.2f} s: "
-        f"success {100 * summary['success_rate']:.1f} %; bytes sent per link {summary['bytes_by_link']}; "
-        f"counters {summary['counters']}"
-    )
-    return summary, text
+def peer_url(url: str) -> str:
+    """The connection string the other end uses (udpin:H:P <-> udpout:H:P)."""
+    kind, _, rest = url.partition(":")
+    return f"{'udpout' if kind == 'udpin' else 'udpin'}:{rest}"
 
 
 def make_pilot(
-    mission: Mission, policy: Policy, transport: link.Transport, seed: int, key: bytes | None, frame: Any
+    mission: Mission, policy: Policy, transport: link.Transport, seed: int, key: bytes | None, frame: LocalFrame
 ) -> Pilot:
     """A pilot for `mission` whose policy draws the same per-decision numbers as direct mode does."""
     return Pilot(
@@ -194,11 +74,19 @@ def fly(
     seed: int,
     backend: str = "kinematic",
     on_episode: Callable[[int, int, int], None] | None = None,
+    notify: Callable[[str], None] | None = None,
+    on_flight: Callable[[Flight], None] | None = None,
 ) -> dict[str, Any]:
-    """Fly `episodes` seeded episodes one after another; a summary with outcomes and counters."""
+    """Fly `episodes` seeded episodes one after another; a summary with outcomes and counters.
+
+    `notify` gets status lines for a person (waiting for the pilot); `on_flight` sees the flight
+    adapter before the first episode (to hook per-sample logging).
+    """
     flight = make_flight(mission, backend)
+    if on_flight is not None:
+        on_flight(flight)
     tlog = TlogWriter(opts.tlog) if opts.tlog else None
-    fleet = Fleet(mission.mavlink, flight, mission.searchers.count, opts.key, tlog, opts.speed)
+    fleet = Fleet(mission, flight, opts.key, tlog, opts.speed)
     links: list[link.Transport] = []
     pilot = None
     try:
@@ -208,7 +96,11 @@ def fly(
         if opts.guidance == "mavlink":
             if opts.pilot_link:
                 links.append(link.open_link(opts.pilot_link))
-                fleet.add_link("pilot", links[-1])
+                port = fleet.add_link("pilot", links[-1])
+                if notify:
+                    notify(f"waiting for the pilot on {opts.pilot_link} "
+                           f"(aerosurv pilot MISSION --policy P --link {peer_url(opts.pilot_link)})")
+                fleet.expect_client(port, mission.mavlink.pilot_sysid, f"pilot (sysid {mission.mavlink.pilot_sysid})")
             else:
                 fleet_end, pilot_end = link.memory_pair()
                 fleet.add_link("pilot", fleet_end)

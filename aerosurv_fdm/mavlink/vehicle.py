@@ -1,76 +1,35 @@
-"""One simulated aircraft as a MAVLink vehicle: its telemetry frames and its command handling.
+"""One simulated aircraft as a MAVLink vehicle: it answers every message addressed to it, like ArduPlane.
 
-Why: a ground station or the pilot must not be able to tell a simulated searcher from an
-ArduPlane in GUIDED. The endpoint speaks ArduPlane's identity, mode numbers and ACK semantics
-and turns an accepted guidance command into a course target for the searcher's autopilot;
-everything it cannot or must not do is answered (UNSUPPORTED, DENIED, FAILED) and counted,
-never raised. It owns no socket and no world: the fleet feeds it states and messages.
+Why: a ground station or the pilot must not be able to tell a simulated searcher from an ArduPlane.
+The endpoint routes each message to the protocol that owns it (control.py for modes and guidance,
+params.py, mission_items.py, ftp.py, streams.py for SET_MESSAGE_INTERVAL) and answers everything:
+what it cannot or must not do is refused with ArduPlane's result codes and a STATUSTEXT saying why,
+and counted, never raised. It owns no socket and no world: the fleet feeds it messages and turns
+what changed (guidance, parameters) into flight.
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import ftp, link, modes, params, telemetry
+from aerosurv_fdm.mavlink.control import Control, Guidance, Verdict
 from aerosurv_fdm.mavlink.link import Message
+from aerosurv_fdm.mavlink.mission_items import MissionLists, goto_position, is_guided_goto
+from aerosurv_fdm.mavlink.streams import Streams
+from aerosurv_fdm.mavlink.telemetry import AircraftState
 
-# ArduPlane custom mode numbers (Plane/mode.h)
-MODE_MANUAL, MODE_AUTO, MODE_RTL, MODE_LOITER, MODE_GUIDED = 0, 10, 11, 12, 15
-MODE_NAMES = {
-    MODE_MANUAL: "MANUAL",
-    MODE_AUTO: "AUTO",
-    MODE_RTL: "RTL",
-    MODE_LOITER: "LOITER",
-    MODE_GUIDED: "GUIDED",
-}
 HEADING_TYPE_COURSE, HEADING_TYPE_HEADING = 0, 1
 COMPID_AUTOPILOT = 1
-
-
-@dataclass
-class AircraftState:
-    """What telemetry reports of an aircraft (true course and heading in degrees, SI units)."""
-
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    course_deg: float
-    groundspeed_ms: float
-    climb_ms: float = 0.0
-    roll_rad: float = 0.0
-    pitch_rad: float = 0.0
-
-
-@dataclass
-class TargetReport:
-    """The UFV as non-cooperative traffic."""
-
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    course_deg: float
-    speed_ms: float
-    icao: int
-    callsign: str = "UFV1"
-
-
-@dataclass
-class Guidance:
-    """The latest accepted guidance: a true course, or a point to fly to (re-aimed as it flies)."""
-
-    course_deg: float | None = None
-    point: tuple[float, float] | None = None  # lat, lon deg
-    serial: int = 0  # increments on every accepted guidance command
-
-
-def _deg_e7(value: float) -> int:
-    return int(round(value * 1e7))
-
-
-def _clamp(value: float, lo: int, hi: int) -> int:
-    return int(max(lo, min(hi, round(value))))
+STREAMED_ON_REQUEST = frozenset({"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS"})
+MISSION_RESULT = {  # MAV_RESULT of a refused guided go-to -> MAV_MISSION_RESULT
+    link.RESULT_DENIED: link.MISSION_INVALID,
+    link.RESULT_FAILED: link.MISSION_DENIED,
+    link.RESULT_TEMPORARILY_REJECTED: link.MISSION_DENIED,
+}
 
 
 def _finite(*values: float) -> bool:
@@ -83,155 +42,61 @@ def valid_latlon(lat: float, lon: float) -> bool:
 
 @dataclass
 class Reply:
-    """Frames to send back to the link the message came from, and what changed."""
+    """What one message caused: frames for its link, frames for every link, and what the fleet must apply."""
 
     frames: list[bytes] = field(default_factory=list)
+    broadcast: list[bytes] = field(default_factory=list)
     guidance_changed: bool = False
+    param: str = ""  # name of a parameter that changed
+    wanted: list[str] = field(default_factory=list)  # streamed messages asked for now (REQUEST_MESSAGE)
 
 
 class VehicleEndpoint:
     """A searcher (guidable, starts in AUTO) or the sentinel (not guidable, LOITER)."""
 
     def __init__(
-        self, codec: link.Codec, guidable: bool, home: AircraftState, params: dict[str, float] | None = None
+        self,
+        codec: link.Codec,
+        guidable: bool,
+        home: AircraftState,
+        table: params.Table,
+        missions: MissionLists,
+        pilot_sysid: int,
     ) -> None:
         self.codec = codec
         self.sysid = codec.sysid
         self.guidable = guidable
-        self.mode = MODE_AUTO if guidable else MODE_LOITER
         self.home = home
-        self.params = dict(params or {})
-        self.guidance = Guidance()
-        self.decisions = 0  # guidance commands accepted (the fleet's lock-step counts them)
+        self.params = table
+        self.missions = missions
+        self.control = Control(guidable, pilot_sysid)
+        self.pilot = pilot_sysid
         self.stats: Counter[str] = Counter()
         self.boot_ms = 0
+        self._lists_sent: dict[tuple[int, int], float] = {}  # requester -> when it last got the whole table
 
-    # --- telemetry ----------------------------------------------------------------------------
+    @property
+    def mode(self) -> int:
+        return self.control.mode
 
-    def _frame(self, name: str, **fields: object) -> bytes:
-        return self.codec.encode(name, **fields)
+    @property
+    def guidance(self) -> Guidance:
+        return self.control.guidance
 
-    def heartbeat(self) -> bytes:
-        base = link.MODE_FLAG_CUSTOM | link.MODE_FLAG_ARMED | link.MODE_FLAG_STABILIZE
-        if self.mode == MODE_GUIDED:
-            base |= link.MODE_FLAG_GUIDED
-        return self._frame(
-            "HEARTBEAT",
-            type=link.TYPE_FIXED_WING,
-            autopilot=link.AUTOPILOT_ARDUPILOTMEGA,
-            base_mode=base,
-            custom_mode=self.mode,
-            system_status=link.STATE_ACTIVE,
-            mavlink_version=3,
-        )
+    @property
+    def decisions(self) -> int:
+        return self.control.decisions
 
-    def sys_status(self) -> bytes:
-        s = link.SENSORS_PRESENT
-        return self._frame(
-            "SYS_STATUS",
-            onboard_control_sensors_present=s,
-            onboard_control_sensors_enabled=s,
-            onboard_control_sensors_health=s,
-            load=200,
-            voltage_battery=24000,
-            current_battery=1000,
-            battery_remaining=90,
-            drop_rate_comm=0,
-            errors_comm=0,
-            errors_count1=0,
-            errors_count2=0,
-            errors_count3=0,
-            errors_count4=0,
-        )
-
-    def gps_raw(self, st: AircraftState, time_ms: int) -> bytes:
-        return self._frame(
-            "GPS_RAW_INT",
-            time_usec=time_ms * 1000,
-            fix_type=link.GPS_FIX_3D,
-            lat=_deg_e7(st.lat_deg),
-            lon=_deg_e7(st.lon_deg),
-            alt=_clamp(st.alt_m * 1000, -(2**31), 2**31 - 1),
-            eph=80,
-            epv=120,
-            vel=_clamp(st.groundspeed_ms * 100, 0, 65534),
-            cog=int(round(st.course_deg * 100)) % 36000,
-            satellites_visible=14,
-        )
-
-    def global_position(self, st: AircraftState, time_ms: int) -> bytes:
-        """GLOBAL_POSITION_INT: what the pilot and a GCS map read (hdg = course over ground)."""
-        self.boot_ms = time_ms
-        course = math.radians(st.course_deg)
-        vn, ve = st.groundspeed_ms * math.cos(course), st.groundspeed_ms * math.sin(course)
-        return self._frame(
-            "GLOBAL_POSITION_INT",
-            time_boot_ms=time_ms % 2**32,
-            lat=_deg_e7(st.lat_deg),
-            lon=_deg_e7(st.lon_deg),
-            alt=_clamp(st.alt_m * 1000, -(2**31), 2**31 - 1),
-            relative_alt=_clamp((st.alt_m - self.home.alt_m) * 1000, -(2**31), 2**31 - 1),
-            vx=_clamp(vn * 100, -32768, 32767),
-            vy=_clamp(ve * 100, -32768, 32767),
-            vz=_clamp(-st.climb_ms * 100, -32768, 32767),
-            hdg=int(round(st.course_deg * 100)) % 36000,
-        )
-
-    def position(self, st: AircraftState, time_ms: int) -> list[bytes]:
-        """GLOBAL_POSITION_INT, ATTITUDE and VFR_HUD (one 4 Hz group)."""
-        course = math.radians(st.course_deg)
-        return [
-            self.global_position(st, time_ms),
-            self._frame(
-                "ATTITUDE",
-                time_boot_ms=time_ms % 2**32,
-                roll=st.roll_rad,
-                pitch=st.pitch_rad,
-                yaw=math.atan2(math.sin(course), math.cos(course)),
-                rollspeed=0.0,
-                pitchspeed=0.0,
-                yawspeed=0.0,
-            ),
-            self._frame(
-                "VFR_HUD",
-                airspeed=st.groundspeed_ms,
-                groundspeed=st.groundspeed_ms,
-                heading=int(round(st.course_deg)) % 360,
-                throttle=60,
-                alt=st.alt_m,
-                climb=st.climb_ms,
-            ),
-        ]
-
-    def adsb(self, target: TargetReport) -> bytes:
-        return self._frame(
-            "ADSB_VEHICLE",
-            ICAO_address=target.icao,
-            lat=_deg_e7(target.lat_deg),
-            lon=_deg_e7(target.lon_deg),
-            altitude_type=link.ADSB_ALTITUDE_GEOMETRIC,
-            altitude=_clamp(target.alt_m * 1000, -(2**31), 2**31 - 1),
-            heading=int(round(target.course_deg * 100)) % 36000,
-            hor_velocity=_clamp(target.speed_ms * 100, 0, 65535),
-            ver_velocity=0,
-            callsign=target.callsign.encode()[:8],
-            emitter_type=link.ADSB_EMITTER_UAV,
-            tslc=0,
-            flags=link.ADSB_FLAGS,
-            squawk=0o1200,
-        )
-
-    def statustext(self, text: str, severity: int = 6) -> bytes:
-        return self._frame("STATUSTEXT", severity=severity, text=text.encode()[:50], id=0, chunk_seq=0)
-
-    # --- commands -----------------------------------------------------------------------------
+    # --- helpers ------------------------------------------------------------------------------
 
     def _count(self, reason: str, detail: str) -> None:
         link.count(self.stats, reason, f"vehicle {self.sysid}: {detail}")
 
+    def _text(self, text: str, severity: int = link.SEVERITY_WARNING) -> bytes:
+        return telemetry.statustext(self.codec, text, severity)
+
     def _ack(self, msg: Message, command: int, result: int) -> bytes:
-        self.stats[f"ack_{result}"] += 1
-        return self._frame(
+        return self.codec.encode(
             "COMMAND_ACK",
             command=command,
             result=result,
@@ -249,152 +114,204 @@ class VehicleEndpoint:
         component = getattr(msg, "target_component", 0)
         return system == self.sysid and component in (0, COMPID_AUTOPILOT)
 
-    def handle(self, msg: Message) -> Reply:
+    # --- dispatch -----------------------------------------------------------------------------
+
+    def handle(self, msg: Message, now: float, streams: Streams) -> Reply:
         """Answer one message addressed to this vehicle; never raises on field values."""
         kind = msg.get_type()
-        if kind == "COMMAND_LONG":
-            return self._command(msg, is_int=False)
-        if kind == "COMMAND_INT":
-            return self._command(msg, is_int=True)
+        if kind in ("COMMAND_LONG", "COMMAND_INT"):
+            return self._command(msg, kind == "COMMAND_INT", now, streams)
         if kind == "SET_MODE":
-            result = (
-                self._set_mode(msg.custom_mode)
+            before = self._before()
+            verdict = (
+                self.control.set_mode(msg.custom_mode, msg.get_srcSystem())
                 if msg.base_mode & link.MODE_FLAG_CUSTOM
-                else link.RESULT_DENIED
+                else Verdict(link.RESULT_DENIED, "SET_MODE needs base_mode CUSTOM_MODE_ENABLED")
             )
-            return Reply([self._ack(msg, link.MSG_ID_SET_MODE, result)], result == link.RESULT_ACCEPTED)
-        if kind == "PARAM_REQUEST_LIST":
-            return Reply(self._param_values())
-        if kind == "PARAM_REQUEST_READ":
-            return Reply(self._param_values(msg.param_id, msg.param_index))
-        if kind == "MISSION_REQUEST_LIST":
-            return Reply(
-                [
-                    self._frame(
-                        "MISSION_COUNT",
-                        target_system=msg.get_srcSystem(),
-                        target_component=msg.get_srcComponent(),
-                        count=0,
-                        mission_type=msg.mission_type,
-                    )
-                ]
-            )
+            return self._verdict(msg, link.MSG_ID_SET_MODE, verdict, before)
+        if kind.startswith("PARAM_"):
+            return self._param(msg, now)
+        if is_guided_goto(msg):
+            return self._goto(msg)
+        if kind.startswith("MISSION_"):
+            answer = self.missions.handle(self.codec, msg)
+            reply = Reply(answer.frames)
+            if answer.refused:
+                self._count(answer.refused, answer.reason)
+                if answer.reason and answer.refused != "ignored":
+                    reply.frames.append(self._text(answer.reason))
+            return reply
+        if kind == "FILE_TRANSFER_PROTOCOL":
+            self.stats["ftp_nak"] += 1
+            return Reply([ftp.nak(self.codec, msg)])
         self._count("ignored", kind)
         return Reply()
 
-    def _param_values(self, name: str | None = None, index: int = -1) -> list[bytes]:
-        names = sorted(self.params)
-        frames = []
-        for i, key in enumerate(names):
-            if name is None or key == name or (index >= 0 and i == index):
-                frames.append(
-                    self._frame(
-                        "PARAM_VALUE",
-                        param_id=key.encode(),
-                        param_value=float(self.params[key]),
-                        param_type=link.PARAM_TYPE_REAL32,
-                        param_count=len(names),
-                        param_index=i,
-                    )
-                )
-        return frames
+    def _before(self) -> tuple[int, int | None, int]:
+        c = self.control
+        return c.mode, c.held_by, c.guidance.serial
 
-    def _set_mode(self, custom_mode: float) -> int:
-        if not self.guidable:
-            return link.RESULT_FAILED
-        if not _finite(custom_mode) or custom_mode not in (MODE_AUTO, MODE_GUIDED):
-            return link.RESULT_FAILED
-        mode = int(custom_mode)
-        if mode != self.mode:
-            self.guidance = Guidance(serial=self.guidance.serial + 1)  # ArduPlane: a mode change clears it
-        self.mode = mode
-        return link.RESULT_ACCEPTED
+    def _verdict(self, msg: Message, command: int, verdict: Verdict, before: tuple[int, int | None, int]) -> Reply:
+        """The ACK of a mode or guidance command, the reason if refused, and news for every link if it changed."""
+        reply = Reply([self._ack(msg, command, verdict.result)])
+        self._changes(reply, before)
+        if not verdict.accepted:
+            self._refused(reply, msg, f"{link.command_name(command)}: {verdict.reason}", verdict.result)
+        return reply
 
-    def _command(self, msg: Message, is_int: bool) -> Reply:
-        cmd = msg.command
+    def _refused(self, reply: Reply, msg: Message, why: str, result: int) -> None:
+        name = "temporarily_rejected" if result == link.RESULT_TEMPORARILY_REJECTED else "refused"
+        self._count(name, why)
+        if msg.get_srcSystem() != self.pilot:  # a person reads STATUSTEXT; the pilot reads result codes
+            reply.frames.append(self._text(why))
+
+    def _changes(self, reply: Reply, before: tuple[int, int | None, int]) -> None:
+        mode, held_by, serial = before
+        c = self.control
+        reply.guidance_changed = c.guidance.serial != serial
+        if c.mode != mode:
+            reply.broadcast.append(telemetry.heartbeat(self.codec, c.mode))  # everyone learns the mode at once
+        if c.held_by != held_by:
+            text = (
+                f"operator {c.held_by} holds searcher {self.sysid} ({modes.name(c.mode)}); AUTO hands it back"
+                if c.held_by is not None
+                else f"searcher {self.sysid} back to the policy"
+            )
+            reply.broadcast.append(self._text(text, link.SEVERITY_INFO))
+
+    # --- commands -----------------------------------------------------------------------------
+
+    def _command(self, msg: Message, is_int: bool, now: float, streams: Streams) -> Reply:
+        cmd, src = msg.command, msg.get_srcSystem()
         p1, p2, p3 = msg.param1, msg.param2, msg.param3
-        changed = False
+        control = self.control
+        before = self._before()
+        if cmd == link.CMD_GUIDED_CHANGE_HEADING:  # the pilot's hot path
+            return self._verdict(msg, cmd, self._heading(p1, p2, p3, src), before)
         if cmd == link.CMD_DO_SET_MODE:
-            result = self._set_mode(p2) if _finite(p1) and int(p1) & 1 else link.RESULT_DENIED
-            changed = result == link.RESULT_ACCEPTED
-        elif cmd == link.CMD_GUIDED_CHANGE_HEADING:
-            result = self._change_heading(p1, p2, p3)
-            changed = result == link.RESULT_ACCEPTED
+            verdict = (
+                control.set_mode(p2, src)
+                if _finite(p1) and int(p1) & 1
+                else Verdict(link.RESULT_DENIED, "param1 must have bit 0 (custom mode) set")
+            )
         elif cmd == link.CMD_DO_REPOSITION:
-            if is_int:
-                lat, lon = msg.x / 1e7, msg.y / 1e7
-            else:
-                lat, lon = msg.param5, msg.param6
-            result = self._reposition(p2, lat, lon)
-            changed = result == link.RESULT_ACCEPTED
-        elif cmd in (link.CMD_GET_HOME_POSITION, link.CMD_REQUEST_AUTOPILOT_CAPABILITIES) or (
-            cmd == link.CMD_REQUEST_MESSAGE
-            and p1 in (link.MSG_ID_HOME_POSITION, link.MSG_ID_AUTOPILOT_VERSION)
-        ):
-            wants_home = cmd == link.CMD_GET_HOME_POSITION or p1 == link.MSG_ID_HOME_POSITION
-            extra = self._home_position() if wants_home else self._autopilot_version()
-            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), extra])
+            lat, lon = (msg.x / 1e7, msg.y / 1e7) if is_int else (msg.param5, msg.param6)
+            flags = p2 if _finite(p2) else 0.0
+            verdict = self._reposition(int(flags) & link.REPOSITION_FLAG_CHANGE_MODE, p3, lat, lon, src)
+        elif cmd == link.CMD_NAV_RETURN_TO_LAUNCH:
+            verdict = control.set_mode(modes.RTL, src)
+        elif cmd == link.CMD_NAV_LOITER_UNLIM:
+            verdict = control.set_mode(modes.LOITER, src)
+        elif cmd == link.CMD_MISSION_START:
+            verdict = control.set_mode(modes.AUTO, src)
+        elif cmd == link.CMD_COMPONENT_ARM_DISARM:
+            verdict = (
+                Verdict(link.RESULT_ACCEPTED)
+                if p1 == 1.0
+                else Verdict(link.RESULT_DENIED, "airborne: disarming in flight is refused")
+            )
+        elif cmd == link.CMD_DO_CHANGE_SPEED:
+            speed = self.params["AIRSPEED_CRUISE"] if "AIRSPEED_CRUISE" in self.params.index else 0.0
+            verdict = Verdict(link.RESULT_DENIED, f"the speed is fixed at {speed:g} m/s: the policy is trained for it")
+        elif cmd == link.CMD_DO_SET_HOME:
+            verdict = Verdict(link.RESULT_DENIED, "home is the start position of the episode")
+        elif cmd == link.CMD_SET_MESSAGE_INTERVAL:
+            why = streams.set_interval(self.sysid, p1, p2, now)
+            verdict = Verdict(link.RESULT_DENIED, why) if why else Verdict(link.RESULT_ACCEPTED)
         else:
-            self._count("unsupported", link.command_name(cmd))
-            result = link.RESULT_UNSUPPORTED
-        if result in (link.RESULT_DENIED, link.RESULT_FAILED):
-            self._count("refused", f"{link.command_name(cmd)} p1={p1} p2={p2} -> {result}")
-        return Reply([self._ack(msg, cmd, result)], changed)
+            return self._request(msg, cmd, p1, streams)
+        return self._verdict(msg, cmd, verdict, before)
 
-    def _change_heading(self, heading_type: float, heading: float, accel: float) -> int:
-        """ArduPlane semantics: FAILED outside GUIDED, DENIED for a bad type or course, else hold it."""
-        if not self.guidable or self.mode != MODE_GUIDED:
-            return link.RESULT_FAILED
+    def _request(self, msg: Message, cmd: int, p1: float, streams: Streams) -> Reply:
+        """Commands that ask for a message: the ACK, then the message."""
+        wanted = link.message_name(int(p1)) if cmd == link.CMD_REQUEST_MESSAGE and _finite(p1) and p1 >= 0 else None
+        if cmd == link.CMD_GET_HOME_POSITION or wanted == "HOME_POSITION":
+            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), self.home_position()])
+        if cmd == link.CMD_REQUEST_AUTOPILOT_CAPABILITIES or wanted == "AUTOPILOT_VERSION":
+            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), telemetry.autopilot_version(self.codec)])
+        if cmd == link.CMD_GET_MESSAGE_INTERVAL:
+            msgid = int(p1) if _finite(p1) and 0 <= p1 < 2**16 else 0
+            interval = streams.interval_us(self.sysid, p1)
+            frame = self.codec.encode("MESSAGE_INTERVAL", message_id=msgid, interval_us=interval)
+            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), frame])
+        if cmd == link.CMD_REQUEST_MESSAGE:
+            if wanted in STREAMED_ON_REQUEST:
+                return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED)], wanted=[wanted])
+            reply = Reply([self._ack(msg, cmd, link.RESULT_DENIED)])
+            self._refused(reply, msg, f"REQUEST_MESSAGE: message {p1:g} is not provided", link.RESULT_DENIED)
+            return reply
+        self._count("unsupported", link.command_name(cmd))
+        return Reply([self._ack(msg, cmd, link.RESULT_UNSUPPORTED)])
+
+    def _heading(self, heading_type: float, heading: float, accel: float, src: int) -> Verdict:
+        """GUIDED_CHANGE_HEADING, ArduPlane semantics: course over ground (or heading), held until changed."""
         if heading_type not in (HEADING_TYPE_COURSE, HEADING_TYPE_HEADING):
-            return link.RESULT_DENIED
+            return Verdict(link.RESULT_DENIED, f"heading type {heading_type:g}: 0 (course) or 1 (heading)")
         if not _finite(heading, accel) or not 0.0 <= heading < 360.0:
-            return link.RESULT_DENIED
-        self.guidance = Guidance(course_deg=float(heading), serial=self.guidance.serial + 1)
-        self.decisions += 1
-        return link.RESULT_ACCEPTED
+            return Verdict(link.RESULT_DENIED, f"course {heading:g}: must be in [0, 360)")
+        return self.control.guide(Guidance("course", course_deg=float(heading)), src)
 
-    def _reposition(self, flags: float, lat: float, lon: float) -> int:
-        if not self.guidable:
-            return link.RESULT_FAILED
+    def _reposition(self, change_mode: int, radius_m: float, lat: float, lon: float, src: int) -> Verdict:
+        """Fly to a point and orbit it (radius param3 if given, else WP_LOITER_RAD; negative: counter-clockwise)."""
         if not valid_latlon(lat, lon):
-            return link.RESULT_DENIED
-        if self.mode != MODE_GUIDED:
-            if not (_finite(flags) and int(flags) & link.REPOSITION_FLAG_CHANGE_MODE):
-                return link.RESULT_FAILED
-            self.mode = MODE_GUIDED
-        self.guidance = Guidance(point=(float(lat), float(lon)), serial=self.guidance.serial + 1)
-        self.decisions += 1
-        return link.RESULT_ACCEPTED
+            return Verdict(link.RESULT_DENIED, f"no such position ({lat:g}, {lon:g})")
+        radius = float(radius_m) if _finite(radius_m) and abs(radius_m) >= 1.0 else None
+        target = Guidance("point", point=(float(lat), float(lon)), radius_m=radius)
+        return self.control.guide(target, src, switch_mode=bool(change_mode))
 
-    def _home_position(self) -> bytes:
-        h = self.home
-        return self._frame(
-            "HOME_POSITION",
-            latitude=_deg_e7(h.lat_deg),
-            longitude=_deg_e7(h.lon_deg),
-            altitude=_clamp(h.alt_m * 1000, -(2**31), 2**31 - 1),
-            x=0.0,
-            y=0.0,
-            z=0.0,
-            q=[1.0, 0.0, 0.0, 0.0],
-            approach_x=0.0,
-            approach_y=0.0,
-            approach_z=0.0,
-            time_usec=self.boot_ms * 1000,
-        )
+    def _goto(self, msg: Message) -> Reply:
+        """The legacy guided go-to (MISSION_ITEM current = 2): a reposition that enters GUIDED, MISSION_ACK'ed."""
+        before = self._before()
+        lat, lon = goto_position(msg)
+        verdict = self._reposition(1, math.nan, lat, lon, msg.get_srcSystem())
+        result = link.MISSION_ACCEPTED if verdict.accepted else MISSION_RESULT.get(verdict.result, link.MISSION_DENIED)
+        reply = Reply([self.codec.encode("MISSION_ACK", target_system=msg.get_srcSystem(),
+                                         target_component=msg.get_srcComponent(), type=result, mission_type=0)])
+        self._changes(reply, before)
+        if not verdict.accepted:
+            self._refused(reply, msg, f"guided go-to: {verdict.reason}", verdict.result)
+        return reply
 
-    def _autopilot_version(self) -> bytes:
-        return self._frame(
-            "AUTOPILOT_VERSION",
-            capabilities=link.CAPABILITIES,
-            flight_sw_version=0x04050000,
-            middleware_sw_version=0,
-            os_sw_version=0,
-            board_version=0,
-            flight_custom_version=[0] * 8,
-            middleware_custom_version=[0] * 8,
-            os_custom_version=[0] * 8,
-            vendor_id=0,
-            product_id=0,
-            uid=self.sysid,
-        )
+    # --- parameters ---------------------------------------------------------------------------
+
+    def _param(self, msg: Message, now: float) -> Reply:
+        kind, table = msg.get_type(), self.params
+        if kind == "PARAM_REQUEST_LIST":
+            requester = (msg.get_srcSystem(), msg.get_srcComponent())
+            if now - self._lists_sent.get(requester, -math.inf) < params.LIST_INTERVAL_S:
+                self._count("param_list_flood", f"from {requester}")
+                return Reply()
+            self._lists_sent[requester] = now
+            return Reply([params.value_frame(self.codec, table, s.name) for s in table.specs])
+        if kind == "PARAM_REQUEST_READ":
+            index = msg.param_index
+            if index >= 0:
+                if index >= len(table):
+                    self._count("param_bad_index", str(index))
+                    return Reply()
+                return Reply([params.value_frame(self.codec, table, table.specs[index].name)])
+            return self._param_named(msg, lambda name: Reply([params.value_frame(self.codec, table, name)]))
+        if kind == "PARAM_SET":
+            return self._param_named(msg, lambda name: self._param_set(name, msg.param_value))
+        self._count("ignored", kind)
+        return Reply()
+
+    def _param_named(self, msg: Message, then: Callable[[str], Reply]) -> Reply:
+        name = params.param_id(msg)
+        if name not in self.params.index:
+            self._count("param_unknown", name)
+            return Reply([self._text(f"no parameter {name}")]) if msg.get_type() == "PARAM_SET" else Reply()
+        return then(name)
+
+    def _param_set(self, name: str, value: float) -> Reply:
+        why = self.params.set(name, float(value))
+        frame = params.value_frame(self.codec, self.params, name)
+        if why:
+            self._count("param_refused", why)
+            return Reply([frame, self._text(why)])
+        return Reply(broadcast=[frame], param=name)  # every ground station learns the new value
+
+    # --- frames the fleet asks for ------------------------------------------------------------
+
+    def home_position(self) -> bytes:
+        return telemetry.home_position(self.codec, self.home, self.boot_ms)

@@ -1,0 +1,212 @@
+"""The frames a vehicle reports about itself: identity, status, position, the UFV as traffic, text.
+
+Why ArduPlane's shapes: a ground station cannot then tell a simulated searcher from an ArduPlane
+(HEARTBEAT FIXED_WING + ARDUPILOTMEGA with ArduPlane mode numbers, GLOBAL_POSITION_INT hdg = course
+over ground, the UFV as ADSB_VEHICLE, which QGroundControl shows only when a vehicle it knows sends it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from aerosurv_fdm.mavlink import link, modes
+
+FLIGHT_SW_VERSION = 0x04050000  # reported as ArduPlane 4.5 (the command semantics followed)
+TEXT_LEN = 50
+
+
+@dataclass
+class AircraftState:
+    """What telemetry reports of an aircraft (true course and heading in degrees, SI units)."""
+
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    course_deg: float
+    groundspeed_ms: float
+    climb_ms: float = 0.0
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+
+
+@dataclass
+class TargetReport:
+    """The UFV as non-cooperative traffic."""
+
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    course_deg: float
+    speed_ms: float
+    icao: int
+    callsign: str = "UFV1"
+
+
+def deg_e7(value: float) -> int:
+    return int(round(value * 1e7))
+
+
+def _clamp(value: float, lo: int, hi: int) -> int:
+    return int(max(lo, min(hi, round(value))))
+
+
+def _mm(value_m: float) -> int:
+    return _clamp(value_m * 1000.0, -(2**31), 2**31 - 1)
+
+
+def _cdeg(course_deg: float) -> int:
+    return int(round(course_deg * 100)) % 36000
+
+
+def heartbeat(codec: link.Codec, mode: int) -> bytes:
+    base = link.MODE_FLAG_CUSTOM | link.MODE_FLAG_ARMED | link.MODE_FLAG_STABILIZE
+    if mode == modes.GUIDED:
+        base |= link.MODE_FLAG_GUIDED
+    return codec.encode(
+        "HEARTBEAT",
+        type=link.TYPE_FIXED_WING,
+        autopilot=link.AUTOPILOT_ARDUPILOTMEGA,
+        base_mode=base,
+        custom_mode=mode,
+        system_status=link.STATE_ACTIVE,
+        mavlink_version=3,
+    )
+
+
+def sys_status(codec: link.Codec) -> bytes:
+    s = link.SENSORS_PRESENT
+    return codec.encode(
+        "SYS_STATUS",
+        onboard_control_sensors_present=s,
+        onboard_control_sensors_enabled=s,
+        onboard_control_sensors_health=s,
+        load=200,
+        voltage_battery=24000,
+        current_battery=1000,
+        battery_remaining=90,
+        drop_rate_comm=0,
+        errors_comm=0,
+        errors_count1=0,
+        errors_count2=0,
+        errors_count3=0,
+        errors_count4=0,
+    )
+
+
+def gps_raw(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
+    return codec.encode(
+        "GPS_RAW_INT",
+        time_usec=time_ms * 1000,
+        fix_type=link.GPS_FIX_3D,
+        lat=deg_e7(st.lat_deg),
+        lon=deg_e7(st.lon_deg),
+        alt=_mm(st.alt_m),
+        eph=80,
+        epv=120,
+        vel=_clamp(st.groundspeed_ms * 100, 0, 65534),
+        cog=_cdeg(st.course_deg),
+        satellites_visible=14,
+    )
+
+
+def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt_m: float) -> bytes:
+    """GLOBAL_POSITION_INT: what the pilot and a ground station's map read (hdg = course over ground)."""
+    course = math.radians(st.course_deg)
+    vn, ve = st.groundspeed_ms * math.cos(course), st.groundspeed_ms * math.sin(course)
+    return codec.encode(
+        "GLOBAL_POSITION_INT",
+        time_boot_ms=time_ms % 2**32,
+        lat=deg_e7(st.lat_deg),
+        lon=deg_e7(st.lon_deg),
+        alt=_mm(st.alt_m),
+        relative_alt=_mm(st.alt_m - home_alt_m),
+        vx=_clamp(vn * 100, -32768, 32767),
+        vy=_clamp(ve * 100, -32768, 32767),
+        vz=_clamp(-st.climb_ms * 100, -32768, 32767),
+        hdg=_cdeg(st.course_deg),
+    )
+
+
+def attitude(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
+    course = math.radians(st.course_deg)
+    return codec.encode(
+        "ATTITUDE",
+        time_boot_ms=time_ms % 2**32,
+        roll=st.roll_rad,
+        pitch=st.pitch_rad,
+        yaw=math.atan2(math.sin(course), math.cos(course)),
+        rollspeed=0.0,
+        pitchspeed=0.0,
+        yawspeed=0.0,
+    )
+
+
+def vfr_hud(codec: link.Codec, st: AircraftState) -> bytes:
+    return codec.encode(
+        "VFR_HUD",
+        airspeed=st.groundspeed_ms,
+        groundspeed=st.groundspeed_ms,
+        heading=int(round(st.course_deg)) % 360,
+        throttle=60,
+        alt=st.alt_m,
+        climb=st.climb_ms,
+    )
+
+
+def adsb(codec: link.Codec, target: TargetReport) -> bytes:
+    return codec.encode(
+        "ADSB_VEHICLE",
+        ICAO_address=target.icao,
+        lat=deg_e7(target.lat_deg),
+        lon=deg_e7(target.lon_deg),
+        altitude_type=link.ADSB_ALTITUDE_GEOMETRIC,
+        altitude=_mm(target.alt_m),
+        heading=_cdeg(target.course_deg),
+        hor_velocity=_clamp(target.speed_ms * 100, 0, 65535),
+        ver_velocity=0,
+        callsign=target.callsign.encode()[:8],
+        emitter_type=link.ADSB_EMITTER_UAV,
+        tslc=0,
+        flags=link.ADSB_FLAGS,
+        squawk=0o1200,
+    )
+
+
+def statustext(codec: link.Codec, text: str, severity: int = link.SEVERITY_INFO) -> bytes:
+    """One STATUSTEXT; longer text is cut at 50 characters (chunking is not worth a ground station's quirks)."""
+    return codec.encode("STATUSTEXT", severity=severity, text=text.encode()[:TEXT_LEN], id=0, chunk_seq=0)
+
+
+def home_position(codec: link.Codec, home: AircraftState, time_ms: int) -> bytes:
+    return codec.encode(
+        "HOME_POSITION",
+        latitude=deg_e7(home.lat_deg),
+        longitude=deg_e7(home.lon_deg),
+        altitude=_mm(home.alt_m),
+        x=0.0,
+        y=0.0,
+        z=0.0,
+        q=[1.0, 0.0, 0.0, 0.0],
+        approach_x=0.0,
+        approach_y=0.0,
+        approach_z=0.0,
+        time_usec=time_ms * 1000,
+    )
+
+
+def autopilot_version(codec: link.Codec) -> bytes:
+    return codec.encode(
+        "AUTOPILOT_VERSION",
+        capabilities=link.CAPABILITIES,
+        flight_sw_version=FLIGHT_SW_VERSION,
+        middleware_sw_version=0,
+        os_sw_version=0,
+        board_version=0,
+        flight_custom_version=[0] * 8,
+        middleware_custom_version=[0] * 8,
+        os_custom_version=[0] * 8,
+        vendor_id=0,
+        product_id=0,
+        uid=codec.sysid,
+    )
