@@ -326,14 +326,17 @@ class Fleet:
             self.idle(0.05)
         self._expected = None
 
-    def _flown_by_pilot(self, i: int) -> bool:
-        return self.searchers[i].control.held_by is None
-
     def _await_decisions(self, before: list[int]) -> None:
+        """Wait for the pilot's guidance of every searcher it flies at this decision point.
+
+        The set is fixed when the wait starts: one an operator takes meanwhile drops out, one handed
+        back meanwhile holds its course until the next decision point.
+        """
         start = burst = self.clock()
+        flown = [i for i, v in enumerate(self.searchers) if v.control.held_by is None]
         while True:
             missing = [
-                i for i, v in enumerate(self.searchers) if self._flown_by_pilot(i) and v.decisions == before[i]
+                i for i in flown if self.searchers[i].control.held_by is None and self.searchers[i].decisions == before[i]
             ]
             if not missing:
                 return
