@@ -92,3 +92,38 @@ def acks(gcs_end: link.Transport, parser: link.Parser | None = None) -> list[tup
             if msg.get_type() == "COMMAND_ACK":
                 out.append((msg.get_srcSystem(), msg.command, msg.result))
     return out
+
+
+def exchange(fleet, gcs_end: link.Transport, *frames: bytes, parser: link.Parser | None = None) -> list:
+    """Send frames from the GCS end, let the fleet answer, return every message that came back."""
+    for f in frames:
+        gcs_end.send(f)
+    fleet.service()
+    parser = parser or link.Parser()
+    return [m for d in gcs_end.recv() for m in parser.feed(d)]
+
+
+def results(msgs: list) -> list[tuple[int, int]]:
+    """(command, result) of every COMMAND_ACK among msgs."""
+    return [(m.command, m.result) for m in msgs if m.get_type() == "COMMAND_ACK"]
+
+
+def texts(msgs: list) -> list[str]:
+    """The STATUSTEXT texts among msgs, chunked ones joined (MAVLink 2: same sender and id, chunk_seq order)."""
+    out, chunks = [], {}
+    for m in msgs:
+        if m.get_type() != "STATUSTEXT":
+            continue
+        if m.id == 0:
+            out.append(str(m.text))
+        else:
+            key = (m.get_srcSystem(), m.id)
+            if key not in chunks:
+                chunks[key] = []
+                out.append(key)
+            chunks[key].append(str(m.text))
+    return [t if isinstance(t, str) else "".join(chunks[t]) for t in out]
+
+
+def set_mode(codec: link.Codec, target: int, mode: float) -> bytes:
+    return command_long(codec, target, link.CMD_DO_SET_MODE, 1.0, mode)

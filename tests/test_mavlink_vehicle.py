@@ -1,25 +1,32 @@
-"""A searcher answers like ArduPlane: modes, heading change and reposition ACKs, connect requests."""
+"""A searcher answers like ArduPlane: modes, commands, heading change and reposition ACKs, connect requests."""
 
 from __future__ import annotations
 
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, command_int, command_long, make_fleet, set_guided
+import math
+import os
+import struct
 
-from aerosurv_fdm.mavlink import link
+from test_mavlink_support import (
+    GCS_COMPID,
+    GCS_SYSID,
+    command_int,
+    command_long,
+    make_fleet,
+    set_guided,
+    set_mode,
+    texts,
+)
+from test_mavlink_support import exchange as _exchange
+from test_mavlink_support import results as _results
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402 - MAVProxy's own mode names, to check ours against
+
+from aerosurv_fdm.mavlink import link, modes
 from aerosurv_fdm.mavlink.modes import AUTO as MODE_AUTO
 from aerosurv_fdm.mavlink.modes import GUIDED as MODE_GUIDED
 
 HEADING = link.CMD_GUIDED_CHANGE_HEADING
-
-
-def _exchange(fleet, gcs, *frames: bytes) -> list:
-    for f in frames:
-        gcs.send(f)
-    fleet.service()
-    return [m for d in gcs.recv() for m in link.Parser().feed(d)]
-
-
-def _results(msgs) -> list[tuple[int, int]]:
-    return [(m.command, m.result) for m in msgs if m.get_type() == "COMMAND_ACK"]
 
 
 def test_heading_change_needs_guided_and_a_valid_course():
@@ -125,3 +132,93 @@ def test_commands_for_other_systems_are_ignored():
     codec = link.Codec(GCS_SYSID, GCS_COMPID)
     assert _exchange(fleet, gcs, set_guided(codec, 77)) == []
     assert fleet.counters()["not_for_me"] == 1
+
+
+def test_the_five_modes_are_flown_and_mavproxy_names_them():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    v = fleet.searchers[1]
+    for mode, kind in [(modes.RTL, "home"), (modes.LOITER, "loiter"), (modes.CIRCLE, "circle"),
+                       (modes.GUIDED, "loiter"), (modes.AUTO, "none")]:
+        msgs = _exchange(fleet, gcs, set_mode(codec, v.sysid, mode))
+        assert _results(msgs) == [(link.CMD_DO_SET_MODE, link.RESULT_ACCEPTED)]
+        assert (v.mode, v.guidance.kind) == (mode, kind)
+        beat = next(m for m in msgs if m.get_type() == "HEARTBEAT")  # sent at once, not at the next 1 Hz tick
+        assert mavutil.mode_string_v10(beat) == modes.NAMES[mode]
+    orbits = fleet.flight.orbits
+    assert orbits[1] is None  # AUTO: nothing to follow
+
+
+def test_other_modes_are_refused_with_the_reason_and_counted():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    v = fleet.searchers[0]
+    for mode, result, why in [
+        (modes.MANUAL, link.RESULT_FAILED, "stick input"),
+        (modes.FBWA, link.RESULT_FAILED, "stick input"),
+        (modes.TAKEOFF, link.RESULT_FAILED, "airborne"),
+        (18, link.RESULT_FAILED, "quadplane"),
+        (99, link.RESULT_DENIED, "no ArduPlane mode 99"),
+        (9, link.RESULT_DENIED, "no ArduPlane mode 9"),
+        (10.5, link.RESULT_DENIED, "no ArduPlane mode"),
+        (math.nan, link.RESULT_DENIED, "no ArduPlane mode"),
+    ]:
+        msgs = _exchange(fleet, gcs, set_mode(codec, v.sysid, mode))
+        assert _results(msgs) == [(link.CMD_DO_SET_MODE, result)], mode
+        assert any(why in t for t in texts(msgs)), (mode, texts(msgs))
+    assert v.mode == MODE_AUTO and v.control.held_by is None
+    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == 8
+
+
+def test_command_table():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    v = fleet.searchers[2]
+    table = [
+        (link.CMD_COMPONENT_ARM_DISARM, (1,), link.RESULT_ACCEPTED, MODE_AUTO),
+        (link.CMD_COMPONENT_ARM_DISARM, (0,), link.RESULT_DENIED, MODE_AUTO),
+        (link.CMD_DO_CHANGE_SPEED, (0, 50), link.RESULT_DENIED, MODE_AUTO),
+        (link.CMD_DO_SET_HOME, (1,), link.RESULT_DENIED, MODE_AUTO),
+        (link.CMD_NAV_RETURN_TO_LAUNCH, (), link.RESULT_ACCEPTED, modes.RTL),
+        (link.CMD_NAV_LOITER_UNLIM, (), link.RESULT_ACCEPTED, modes.LOITER),
+        (link.CMD_MISSION_START, (), link.RESULT_ACCEPTED, MODE_AUTO),
+        (31000, (), link.RESULT_UNSUPPORTED, MODE_AUTO),
+    ]
+    for command, params, result, mode in table:
+        assert _results(_exchange(fleet, gcs, command_long(codec, v.sysid, command, *params))) == [(command, result)]
+        assert v.mode == mode, command
+
+
+def test_autopilot_version_claims_only_what_is_true():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    msgs = _exchange(fleet, gcs, command_long(codec, 1, link.CMD_REQUEST_MESSAGE, link.MSG_ID_AUTOPILOT_VERSION))
+    caps = next(m for m in msgs if m.get_type() == "AUTOPILOT_VERSION").capabilities
+    m = mavutil.mavlink
+    for bit in ("MAVLINK2", "COMMAND_INT", "MISSION_INT", "PARAM_FLOAT", "MISSION_FENCE", "MISSION_RALLY"):
+        assert caps & getattr(m, f"MAV_PROTOCOL_CAPABILITY_{bit}"), bit
+    for bit in ("FTP", "SET_POSITION_TARGET_GLOBAL_INT", "TERRAIN", "SET_ATTITUDE_TARGET"):
+        assert not caps & getattr(m, f"MAV_PROTOCOL_CAPABILITY_{bit}"), bit
+
+
+def test_ftp_request_gets_a_nak_at_once():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    request = struct.pack("<HBBBBBBI", 41, 0, 4, 20, 0, 0, 0, 0) + b"@PARAM/param.pck"  # OpenFileRO
+    frame = codec.encode("FILE_TRANSFER_PROTOCOL", target_network=0, target_system=2, target_component=1,
+                         payload=list(request.ljust(251, b"\0")))
+    (reply,) = [m for m in _exchange(fleet, gcs, frame) if m.get_type() == "FILE_TRANSFER_PROTOCOL"]
+    seq, session, opcode, size, req_opcode = struct.unpack("<HBBBB", bytes(reply.payload[:6]))
+    assert (reply.target_system, reply.target_component) == (GCS_SYSID, GCS_COMPID)
+    assert (seq, opcode, size, req_opcode, reply.payload[12]) == (42, 129, 1, 4, 7)  # NAK, unknown command
+
+
+def test_home_position_is_the_searchers_start():
+    mission, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    for i, v in enumerate(fleet.searchers):
+        msgs = _exchange(fleet, gcs, command_long(codec, v.sysid, link.CMD_GET_HOME_POSITION))
+        home = next(m for m in msgs if m.get_type() == "HOME_POSITION")
+        x, y = fleet.flight.frame.to_plane(home.latitude / 1e7, home.longitude / 1e7)
+        assert math.hypot(x - fleet.flight.home_xy[i, 0], y - fleet.flight.home_xy[i, 1]) < 1e-3
+        assert abs(math.hypot(x, y) - mission.searchers.start_radius_km) < 1e-3

@@ -208,7 +208,7 @@ class Fleet:
     def announce(self, text: str, everyone: bool = True) -> None:
         """A STATUSTEXT from every vehicle (a ground station shows the selected vehicle's), or the sentinel's."""
         senders = self.vehicles.values() if everyone else [self.sentinel]
-        self._send([telemetry.statustext(v.codec, text) for v in senders])
+        self._send([frame for v in senders for frame in telemetry.statustext(v.codec, text)])
 
     # --- input ----------------------------------------------------------------------------------
 
@@ -333,11 +333,9 @@ class Fleet:
         back meanwhile holds its course until the next decision point.
         """
         start = burst = self.clock()
-        flown = [i for i, v in enumerate(self.searchers) if v.control.held_by is None]
+        flown = [(v, b) for v, b in zip(self.searchers, before) if v.control.held_by is None]
         while True:
-            missing = [
-                i for i in flown if self.searchers[i].control.held_by is None and self.searchers[i].decisions == before[i]
-            ]
+            missing = [v.sysid for v, b in flown if v.control.held_by is None and v.decisions == b]
             if not missing:
                 return
             now = self.clock()
@@ -347,7 +345,7 @@ class Fleet:
                 self.decision_burst()
             if now - start > self.cfg.lockstep_timeout_s:
                 self.stats["missed_decisions"] += len(missing)
-                log.warning("fleet: no guidance for searchers %s at t=%.0f s", missing, self.sim_s)
+                log.warning("fleet: no guidance for vehicles %s at t=%.0f s", missing, self.sim_s)
                 return
             self.idle(0.002)
 
@@ -387,6 +385,7 @@ class Fleet:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]
             if act is not None:
+                self.idle(0.0)  # a ground station is served at every decision point, however fast the flight
                 actions = act()
                 for i, v in enumerate(self.searchers):
                     if v.mode == modes.AUTO:  # the policy flies it

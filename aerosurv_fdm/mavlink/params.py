@@ -10,6 +10,7 @@ echoes the value it keeps and says why in a STATUSTEXT.
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -42,7 +43,7 @@ class Table:
     def __init__(self, specs: list[Spec], check: Callable[[Table, str, float], str] | None = None) -> None:
         self.specs = sorted(specs, key=lambda s: s.name)
         self.index = {s.name: i for i, s in enumerate(self.specs)}
-        self.values = {s.name: float(s.value) for s in self.specs}
+        self.values = {s.name: _wire(s.value) for s in self.specs}
         self._check = check
 
     def __getitem__(self, name: str) -> float:
@@ -59,8 +60,7 @@ class Table:
             return f"{name} is read-only: {spec.fixed}"
         if not math.isfinite(value):
             return f"{name}: not a number; {kept}"
-        if spec.kind != REAL32:
-            value = float(round(value))
+        value = _wire(value) if spec.kind == REAL32 else float(round(value))
         if not spec.lo <= value <= spec.hi:
             return f"{name} {value:g} out of range {spec.lo:g}..{spec.hi:g}; {kept}"
         why = self._check(self, name, value) if self._check else ""
@@ -68,6 +68,11 @@ class Table:
             return f"{why}; {kept}"
         self.values[name] = value
         return ""
+
+
+def _wire(value: float) -> float:
+    """The value as PARAM_VALUE carries it (float32), so what a vehicle holds is what it reports."""
+    return struct.unpack("<f", struct.pack("<f", value))[0]
 
 
 def _orbit_feasible(speed_ms: float) -> Callable[[Table, str, float], str]:
@@ -94,7 +99,7 @@ def searcher_table(mission: Mission, sysid: int) -> Table:
             Spec("WP_LOITER_RAD", mission.mavlink.loiter_radius_m, INT16, lo=-32767.0, hi=32767.0),
             Spec(
                 "AIRSPEED_CRUISE",
-                round(speed_ms, 2),
+                speed_ms,
                 fixed=f"the policy is trained for {mission.searchers.speed_kmh:g} km/h (searchers.speed_kmh)",
             ),
         ],

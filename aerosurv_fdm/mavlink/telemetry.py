@@ -173,9 +173,19 @@ def adsb(codec: link.Codec, target: TargetReport) -> bytes:
     )
 
 
-def statustext(codec: link.Codec, text: str, severity: int = link.SEVERITY_INFO) -> bytes:
-    """One STATUSTEXT; longer text is cut at 50 characters (chunking is not worth a ground station's quirks)."""
-    return codec.encode("STATUSTEXT", severity=severity, text=text.encode()[:TEXT_LEN], id=0, chunk_seq=0)
+def statustext(codec: link.Codec, text: str, severity: int = link.SEVERITY_INFO, text_id: int = 0) -> list[bytes]:
+    """STATUSTEXT frames of one text: one frame up to 50 characters, else 50-character chunks under `text_id`
+    (MAVLink 2 chunking; a chunk shorter than 50, empty if need be, ends the text)."""
+    raw = text.encode()
+    if len(raw) <= TEXT_LEN:
+        return [codec.encode("STATUSTEXT", severity=severity, text=raw, id=0, chunk_seq=0)]
+    chunks = [raw[i : i + TEXT_LEN] for i in range(0, len(raw), TEXT_LEN)]
+    if len(chunks[-1]) == TEXT_LEN:
+        chunks.append(b"")
+    return [
+        codec.encode("STATUSTEXT", severity=severity, text=chunk, id=text_id, chunk_seq=k)
+        for k, chunk in enumerate(chunks[:256])
+    ]
 
 
 def home_position(codec: link.Codec, home: AircraftState, time_ms: int) -> bytes:

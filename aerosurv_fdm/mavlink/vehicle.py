@@ -74,6 +74,7 @@ class VehicleEndpoint:
         self.stats: Counter[str] = Counter()
         self.boot_ms = 0
         self._lists_sent: dict[tuple[int, int], float] = {}  # requester -> when it last got the whole table
+        self._text_id = 0  # id of the last chunked STATUSTEXT
 
     @property
     def mode(self) -> int:
@@ -92,8 +93,9 @@ class VehicleEndpoint:
     def _count(self, reason: str, detail: str) -> None:
         link.count(self.stats, reason, f"vehicle {self.sysid}: {detail}")
 
-    def _text(self, text: str, severity: int = link.SEVERITY_WARNING) -> bytes:
-        return telemetry.statustext(self.codec, text, severity)
+    def _text(self, text: str, severity: int = link.SEVERITY_WARNING) -> list[bytes]:
+        self._text_id = self._text_id % 65535 + 1
+        return telemetry.statustext(self.codec, text, severity, self._text_id)
 
     def _ack(self, msg: Message, command: int, result: int) -> bytes:
         return self.codec.encode(
@@ -139,7 +141,7 @@ class VehicleEndpoint:
             if answer.refused:
                 self._count(answer.refused, answer.reason)
                 if answer.reason and answer.refused != "ignored":
-                    reply.frames.append(self._text(answer.reason))
+                    reply.frames += self._text(answer.reason)
             return reply
         if kind == "FILE_TRANSFER_PROTOCOL":
             self.stats["ftp_nak"] += 1
@@ -156,14 +158,15 @@ class VehicleEndpoint:
         reply = Reply([self._ack(msg, command, verdict.result)])
         self._changes(reply, before)
         if not verdict.accepted:
-            self._refused(reply, msg, f"{link.command_name(command)}: {verdict.reason}", verdict.result)
+            self._refused(reply, msg, f"{link.command_name(command).removeprefix('MAV_CMD_')}: {verdict.reason}",
+                          verdict.result)
         return reply
 
     def _refused(self, reply: Reply, msg: Message, why: str, result: int) -> None:
         name = "temporarily_rejected" if result == link.RESULT_TEMPORARILY_REJECTED else "refused"
         self._count(name, why)
         if msg.get_srcSystem() != self.pilot:  # a person reads STATUSTEXT; the pilot reads result codes
-            reply.frames.append(self._text(why))
+            reply.frames += self._text(why)
 
     def _changes(self, reply: Reply, before: tuple[int, int | None, int]) -> None:
         mode, held_by, serial = before
@@ -177,7 +180,7 @@ class VehicleEndpoint:
                 if c.held_by is not None
                 else f"searcher {self.sysid} back to the policy"
             )
-            reply.broadcast.append(self._text(text, link.SEVERITY_INFO))
+            reply.broadcast += self._text(text, link.SEVERITY_INFO)
 
     # --- commands -----------------------------------------------------------------------------
 
@@ -300,7 +303,7 @@ class VehicleEndpoint:
         name = params.param_id(msg)
         if name not in self.params.index:
             self._count("param_unknown", name)
-            return Reply([self._text(f"no parameter {name}")]) if msg.get_type() == "PARAM_SET" else Reply()
+            return Reply(self._text(f"no parameter {name}")) if msg.get_type() == "PARAM_SET" else Reply()
         return then(name)
 
     def _param_set(self, name: str, value: float) -> Reply:
@@ -308,7 +311,7 @@ class VehicleEndpoint:
         frame = params.value_frame(self.codec, self.params, name)
         if why:
             self._count("param_refused", why)
-            return Reply([frame, self._text(why)])
+            return Reply([frame, *self._text(why)])
         return Reply(broadcast=[frame], param=name)  # every ground station learns the new value
 
     # --- frames the fleet asks for ------------------------------------------------------------
