@@ -35,7 +35,7 @@ from aerosurv_fdm.learn.checkpoint import CheckpointError
 from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm
 from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
 from aerosurv_fdm.learn.report import plot_curve, write_metrics
-from aerosurv_fdm.learn.trainer import OUTCOMES, RunError
+from aerosurv_fdm.learn.trainer import OUTCOMES, RunError, TrainingSummary, check_same_mission
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Episodes, Truth
@@ -279,12 +279,13 @@ class MappoTrainer:
         gen_mb.bit_generator.state = meta["rng_shuffle"]
         return meta["episodes_done"], meta["episodes_planned"], meta["metrics"]
 
-    def run(self, resume: bool = False) -> dict[str, Any]:
+    def run(self, resume: bool = False) -> TrainingSummary:
         """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
         ckpt = self.run_dir / mappo_checkpoint.FILENAME
         gen_ep, gen_mb = rng(self.mission.seed, "episodes"), _seed_generator(self.mission.seed, _SHUFFLE_STREAM)
         done, planned, rows = 0, None, []
         if resume and ckpt.exists():
+            check_same_mission(self.run_dir, self.mission)
             done, planned, rows = self._resume(ckpt, gen_ep, gen_mb)
         elif ckpt.exists():
             raise RunError(f"{self.run_dir} already holds a run; pass --resume or choose another --out")
@@ -299,13 +300,11 @@ class MappoTrainer:
         wall, cpu = time.perf_counter() - started, time.process_time() - cpu
         write_metrics(self.run_dir / "metrics.csv", rows)
         plot_curve(self.run_dir / "learning_curve.png", rows, f"{self.mission.name} (MAPPO)")
-        return {"learner": "mappo", "episodes": total, "trained_now": trained,
-                "blocks": [r["success_rate"] for r in rows],
-                "final_success_rate": rows[-1]["success_rate"] if rows else None,
-                "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
-                "episodes_per_s": round(trained / wall, 1) if wall > 0 else None,
-                "env_steps_per_s": round(steps / wall, 1) if wall > 0 else None,
-                "device": str(self.device), "threads": self.threads, "run_dir": str(self.run_dir)}
+        return TrainingSummary(run_dir=self.run_dir, episodes=total, trained_now=trained,
+                               block_success=tuple(r["success_rate"] for r in rows), wall_s=round(wall, 3),
+                               cpu_s=round(cpu, 3), learner="mappo",
+                               details={"env_steps_per_s": round(steps / wall, 1) if wall > 0 else None,
+                                        "device": str(self.device), "threads": self.threads})
 
     def _train(self, plan: tuple, done: int, total: int, rows: list[dict[str, Any]], gen_ep: np.random.Generator,
                gen_mb: np.random.Generator, ckpt: Path) -> tuple[int, int]:
