@@ -16,6 +16,7 @@ import os
 os.environ["MAVLINK20"] = "1"  # before the dialect import: MAVLink 2 framing and signing
 
 import binascii  # noqa: E402
+import errno  # noqa: E402
 import hashlib  # noqa: E402
 import hmac  # noqa: E402
 import inspect  # noqa: E402
@@ -535,7 +536,9 @@ class UdpLink:
                 self._sock.bind((host, port))
             except OSError as exc:
                 self._sock.close()
-                raise LinkError(f"{url}: cannot bind: {exc}") from None
+                why = f"port {port} is in use (another fleet or ground station?)" if exc.errno == errno.EADDRINUSE \
+                    else f"cannot bind: {exc.strerror}"
+                raise LinkError(f"{url}: {why}") from None
         else:
             self._sock.bind(("127.0.0.1", 0))
             self._peers.append((host, port))
