@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aerosurv_fdm.evaluate import EvalResult, Trajectory
 from aerosurv_fdm.world.base import Outcome
+
+if TYPE_CHECKING:  # no compiled kernels are loaded to name a type
+    from aerosurv_fdm.evaluate import EvalResult, Trajectory
+
+FLIGHT_FIELDS = ("lat_deg", "lon_deg", "alt_m", "tas_ms", "track_true_deg", "roll_deg", "x_km", "y_km")
 
 
 @dataclass(frozen=True)
@@ -55,3 +59,22 @@ class Evaluation:
                 "escaped_rate": self.escaped_rate, "timeout_rate": self.timeout_rate,
                 "mean_steps": self.mean_steps, "wall_s": round(self.wall_s, 4),
                 "episodes_per_s": round(self.episodes_per_s, 1)}
+
+
+@dataclass(frozen=True)
+class Flight:
+    """One JSBSim episode: every searcher's aircraft at every sample (1 / jsbsim.detection_hz s), and its end."""
+
+    episode: int  # its index in the seeded episode stream
+    outcome: str  # 'success', 'reached', 'escaped' or 'timeout'
+    steps: int  # decision steps flown
+    t_s: np.ndarray = field(repr=False)  # (S,) seconds since the episode began
+    lat_deg: np.ndarray = field(repr=False)  # (n, S) per searcher and sample, geodetic
+    lon_deg: np.ndarray = field(repr=False)
+    alt_m: np.ndarray = field(repr=False)  # above mean sea level
+    tas_ms: np.ndarray = field(repr=False)  # true airspeed
+    track_true_deg: np.ndarray = field(repr=False)
+    roll_deg: np.ndarray = field(repr=False)
+    x_km: np.ndarray = field(repr=False)  # the mission plane: x east, y north of the area centre
+    y_km: np.ndarray = field(repr=False)
+    trajectory: Trajectory = field(repr=False)  # every decision point, for plots.draw_trajectory

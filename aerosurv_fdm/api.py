@@ -1,0 +1,131 @@
+"""The library's front door: load a mission, make a world and a policy, train, evaluate, fly, or run the whole job.
+
+Why: everything the CLI does is reachable from Python with typed results (dataclasses with attributes and
+`to_dict()`), so a notebook or another program never parses command output. Heavy parts (numba kernels,
+matplotlib, JSBSim, torch) load only when a function that needs them is called.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Mapping
+from functools import partial
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.results import FLIGHT_FIELDS, Evaluation, Flight
+from aerosurv_fdm.world.base import Outcome
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.pipeline import Trained, TrainingProgress
+    from aerosurv_fdm.policies import Policy
+    from aerosurv_fdm.world.base import World
+
+
+def load_mission(source: str | Path | None = None,
+                 overrides: Mapping[str, Any] | Iterable[str] = ()) -> Mission:
+    """A mission from a preset name ('paper-cond2'), a YAML path, or None for the quick start's.
+
+    `overrides` change fields as `--set` does: {"ufv.far_field": "continuous"} or ["ufv.far_field=continuous"].
+    A wrong field raises MissionError naming the field, the file or override, and what was expected.
+    """
+    if isinstance(overrides, Mapping):
+        overrides = [f"{key}={json.dumps(value)}" for key, value in overrides.items()]
+    return mission_mod.load(source, tuple(overrides))
+
+
+def make_world(mission: Mission, backend: str = "kinematic", radius_km: float | None = None) -> World:
+    """A world of `backend` ('kinematic' or 'jsbsim') for the mission; `reset(episodes)`, then `step(actions)`."""
+    from aerosurv_fdm.world.backends import make_world as make
+
+    return make(mission, backend, radius_km)
+
+
+def make_policy(spec: str | Path, mission: Mission, greedy: bool = False) -> Policy:
+    """'random', 'pursuit', 'intercept', or a trained run folder or checkpoint (PSw/EV or MAPPO)."""
+    from aerosurv_fdm.policies.resolve import make_policy as make
+
+    return make(str(spec), mission, greedy=greedy)
+
+
+def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int | None = None,
+          resume: bool = False, progress: TrainingProgress | None = None) -> Trained:
+    """Train the mission's learner (`training.learner`: PSw/EV or MAPPO) into `run_dir`.
+
+    `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's plan; `resume` continues the
+    folder's run (to the result an uninterrupted run gives). Returns the summary and the trained policy.
+    """
+    from aerosurv_fdm.learn.trainer import Trainer, default_run_dir
+    from aerosurv_fdm.pipeline import Trained
+
+    run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
+    if mission.training.learner == "mappo":
+        from aerosurv_fdm.learn.mappo import MappoTrainer
+
+        trainer: Any = MappoTrainer(mission, run_dir, episodes=episodes, progress=progress)
+    else:
+        trainer = Trainer(mission, run_dir, episodes=episodes, progress=progress)
+    summary = trainer.run(resume=resume)
+    return Trained(summary, trainer.policy())
+
+
+def evaluate_policy(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1000, seed: int | None = None,
+             backend: str = "kinematic", record: int = 0) -> Evaluation:
+    """Outcome rates of a policy (an object or a `make_policy` spec) on `episodes` seeded episodes.
+
+    The episodes of a seed (default: the mission's) are the same for every policy and backend; `record`
+    keeps the trajectories of the first few.
+    """
+    from aerosurv_fdm.evaluate import evaluate as run
+    from aerosurv_fdm.sentinel import Sentinel
+    from aerosurv_fdm.world.episodes import draw_episodes, rng
+
+    name = str(policy) if isinstance(policy, (str, Path)) else type(policy).__name__
+    if isinstance(policy, (str, Path)):
+        policy = make_policy(policy, mission)
+    seed = mission.seed if seed is None else seed
+    result = run(partial(make_world, mission, backend), policy, Sentinel.for_mission(mission),
+                 draw_episodes(rng(seed, "episodes"), episodes), seed,
+                 batch=100_000 if backend == "kinematic" else 1, record=record)
+    return Evaluation.of(result, mission.name, name, backend, seed)
+
+
+def fly(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1, seed: int | None = None
+        ) -> list[Flight]:
+    """Fly the first `episodes` seeded episodes in JSBSim and log every aircraft at every sample."""
+    from aerosurv_fdm.evaluate import evaluate as run
+    from aerosurv_fdm.sentinel import Sentinel
+    from aerosurv_fdm.world.episodes import draw_episodes, rng
+
+    if isinstance(policy, (str, Path)):
+        policy = make_policy(policy, mission)
+    seed = mission.seed if seed is None else seed
+    samples: list[list[list[dict[str, float]]]] = []  # episode, searcher, sample
+
+    def log(lo: int, world: Any, truth: Any, actions: np.ndarray | None) -> None:
+        if actions is not None:
+            return
+        rows: list[list[dict[str, float]]] = [[] for _ in range(truth.searcher_xy.shape[1])]
+        samples.append(rows)
+
+        def sample(w: Any) -> None:
+            for i, searcher in enumerate(rows):
+                searcher.append({**w.flight_state(0, i), "t_s": w.time_s})
+
+        sample(world)
+        world.on_sample = sample
+
+    drawn = draw_episodes(rng(seed, "episodes"), episodes)
+    result = run(partial(make_world, mission, "jsbsim"), policy, Sentinel.for_mission(mission), drawn, seed,
+                 batch=1, record=episodes, on_step=log)
+    flights = []
+    for e, (rows, trajectory) in enumerate(zip(samples, result.trajectories)):
+        columns = {f: np.array([[s[f] for s in searcher] for searcher in rows]) for f in FLIGHT_FIELDS}
+        flights.append(Flight(episode=e, outcome=Outcome(int(result.outcomes[e])).name.lower(),
+                              steps=int(result.steps[e]), t_s=np.array([s["t_s"] for s in rows[0]]),
+                              trajectory=trajectory, **columns))
+    return flights

@@ -1,0 +1,165 @@
+"""The surveillance task as a PettingZoo parallel environment: one agent per searcher.
+
+Why: an RL library should train on exactly the world the rest of the project uses, with the
+standard interface instead of hand-wiring mission, world, episodes, sentinel and rewards. Each
+agent (`searcher_0`, ...) sees its own sentinel state (a Box in [0, 1]) and picks one of the
+mission's heading changes (Discrete). The reward is Eq. 1 at the end of the episode (r on success,
+else minus the final distance to the UFV over the area's diameter) and 0 before. An episode is
+`terminated` when it succeeds or fails by the mission's failure rules, `truncated` when it hits the
+episode cap that ends an episode whose time limit is switched off (`physics.step_limit`). All
+searchers end together.
+
+Episodes are drawn as `aerosurv evaluate` draws them: `reset(seed=s)` starts the stream of seed s
+(the first reset without a seed starts the mission's), and every later `reset()` takes the next
+episode of that stream, so episode k after `reset(seed=s)` is episode k of `evaluate --seed s`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.evaluate import Trajectory
+from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.sentinel import Sentinel, observe_into
+from aerosurv_fdm.world import physics
+from aerosurv_fdm.world.backends import BACKENDS, make_world
+from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
+from aerosurv_fdm.world.episodes import draw_episodes, rng
+
+RENDER_MODES = ("rgb_array",)
+
+
+def parallel_env(mission: str | Path | Mission = "paper-cond2", backend: str = "kinematic",
+                 render_mode: str | None = None, overrides: tuple[str, ...] = ()) -> SurveillanceEnv:
+    """The environment of a mission (preset name, path or Mission; `overrides` as `--set key=value`)."""
+    if not isinstance(mission, Mission):
+        mission = mission_mod.load(mission, tuple(overrides))
+    elif overrides:
+        raise ValueError("overrides apply to a mission loaded by name or path, not to a Mission object")
+    return SurveillanceEnv(mission, backend, render_mode)
+
+
+class SurveillanceEnv(ParallelEnv):
+    """See the module docstring. `close()` drops the world (and with it every JSBSim aircraft)."""
+
+    metadata = {"name": "aerosurv_v0", "render_modes": list(RENDER_MODES), "is_parallelizable": True,
+                "render_fps": 4}
+
+    def __init__(self, mission: Mission, backend: str = "kinematic", render_mode: str | None = None) -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"unknown render_mode {render_mode!r}; expected None or one of {RENDER_MODES}")
+        self.mission, self.backend, self.render_mode = mission, backend, render_mode
+        self.possible_agents = [f"searcher_{i}" for i in range(mission.searchers.count)]
+        self.agents: list[str] = []
+        self.sentinel = Sentinel.for_mission(mission)
+        self._observation_spaces = {a: spaces.Box(0.0, 1.0, (self.sentinel.size,), np.float64)
+                                    for a in self.possible_agents}
+        self._action_spaces = {a: spaces.Discrete(len(mission.actions.deltas_deg)) for a in self.possible_agents}
+        params = physics.pack(mission)
+        self.step_limit = physics.step_limit(params)
+        self._timeout_is_failure = params[physics.FAIL_TIMEOUT] > 0.0
+        self.world: World | None = None
+        self._draws: np.random.Generator | None = None
+        self._drawn = 0
+        self._history: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self._action_spaces[agent]
+
+    def reset(self, seed: int | None = None, options: dict | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+        """Start the next episode (of the stream of `seed`, when given)."""
+        if seed is not None or self._draws is None:
+            self._draws = rng(self.mission.seed if seed is None else seed, "episodes")
+            self._drawn = 0
+        drawn = draw_episodes(self._draws, 1)
+        episode = Episodes(drawn.entry_angle, drawn.dest_angle, np.array([self._drawn], dtype=np.int64))
+        self._drawn += 1
+        if self.world is None:
+            self.world = make_world(self.mission, self.backend)
+        truth = self.world.reset(episode)
+        self.agents = list(self.possible_agents)
+        self._history = [(truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy())]
+        return self._observe(truth), {a: {} for a in self.agents}
+
+    def step(self, actions: dict[str, int]) -> tuple[dict, dict, dict, dict, dict]:
+        """Every live searcher's action at once; returns (observations, rewards, terminations, truncations,
+        infos) for the searchers that were live, who all leave `agents` together when the episode ends."""
+        if not self.agents:
+            raise RuntimeError("the episode has ended: call reset()")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"no action for {', '.join(missing)}")
+        chosen = np.array([[int(actions[a]) for a in self.agents]], dtype=np.int64)
+        for a, value in zip(self.agents, chosen[0]):
+            if not self._action_spaces[a].contains(value):
+                raise ValueError(f"{a}: action {value} is not in {self._action_spaces[a]}")
+        truth = self.world.step(chosen)
+        self._history.append((truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy()))
+        agents = self.agents
+        observations = self._observe(truth)
+        outcome = Outcome(int(truth.outcome[0]))
+        if outcome == Outcome.RUNNING:
+            ended = dict.fromkeys(agents, False)
+            return (observations, dict.fromkeys(agents, 0.0), ended, dict(ended), {a: {} for a in agents})
+        capped = outcome == Outcome.TIMEOUT and not self._timeout_is_failure
+        rewards = self._rewards(truth)
+        info = {"outcome": outcome.name.lower(), "steps": int(truth.t[0])}
+        self.agents = []
+        return (observations, {a: float(r) for a, r in zip(agents, rewards)}, dict.fromkeys(agents, not capped),
+                dict.fromkeys(agents, capped), {a: dict(info) for a in agents})
+
+    def render(self) -> np.ndarray | None:
+        """The area, the UFV's entry and destination, and every track so far (rgb_array: H x W x 3)."""
+        if self.render_mode is None or not self._history:
+            return None
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from aerosurv_fdm.plots import draw_trajectory
+
+        truth = self.world.truth
+        track = Trajectory(searcher_xy=np.stack([h[0] for h in self._history]),
+                           ufv_xy=np.stack([h[1] for h in self._history]), entry_xy=truth.entry_xy[0],
+                           dest_xy=truth.dest_xy[0], outcome=int(truth.outcome[0]), radius_km=truth.radius_km)
+        steps = len(self._history) - 1
+        state = Outcome(track.outcome).name.lower()
+        fig, ax = plt.subplots(figsize=(5, 5), dpi=100)
+        draw_trajectory(ax, track, self.mission.detection.radius_km,
+                        f"{self.mission.name}, {self.backend}, episode {self._drawn - 1}: {state} at step {steps}")
+        ax.legend(loc="upper right", fontsize=7)
+        fig.tight_layout()
+        fig.canvas.draw()
+        image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+        plt.close(fig)
+        return image
+
+    def close(self) -> None:
+        """Release the world; with the JSBSim backend that frees every aircraft's flight model."""
+        self.world = None
+        self.agents = []
+        self._history = []
+
+    def _observe(self, truth: Truth) -> dict[str, np.ndarray]:
+        states = np.empty((1, len(self.possible_agents), self.sentinel.size))
+        observe_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
+                     self.sentinel.scale, states)
+        return {a: states[0, i] for i, a in enumerate(self.possible_agents) if a in self.agents}
+
+    def _rewards(self, truth: Truth) -> np.ndarray:
+        out = np.empty(truth.searcher_heading.shape)
+        physics.rewards(truth.searcher_xy, truth.ufv_xy, truth.outcome, self.mission.reward.r,
+                        2.0 * truth.radius_km, out)
+        return out[0]

@@ -1,0 +1,105 @@
+"""The Python API: the README's examples run as written, typed results, a light import."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import aerosurv_fdm as af
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("numba", "matplotlib", "jsbsim", "torch", "ray", "pettingzoo")
+
+
+def _readme_blocks(kind: str) -> list[str]:
+    """The `kind` code blocks of the README's "Python API" section (up to the next top-level section)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Python API"):]
+    section = section[:section.index("\n## ", 1)]
+    return re.findall(rf"```{kind}\n(.*?)```", section, flags=re.S)
+
+
+def _readme_examples() -> list[str]:
+    return _readme_blocks("python")
+
+
+def _run(code: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def test_readme_has_the_examples():
+    assert len(_readme_examples()) == 2
+
+
+def test_readme_worked_example_runs(tmp_path):
+    api, env = _readme_examples()
+    done = _run(api, tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == _readme_blocks("text")[0]  # what the README says it prints
+    assert (tmp_path / "runs" / "api-example" / "checkpoint.npz").is_file()
+    assert _run(api, tmp_path).stdout == done.stdout  # seeded, and the second run resumes the finished one
+    played = _run(env, tmp_path)
+    assert played.returncode == 0 and "'outcome': " in played.stdout, played.stderr
+
+
+def test_import_is_light_until_a_call_needs_more():
+    code = ("import sys, aerosurv_fdm as af\n"
+            f"heavy = {HEAVY!r}\n"
+            "print([h for h in heavy if h in sys.modules])\n"
+            "m = af.load_mission('paper-cond2')\n"
+            "print([h for h in heavy if h in sys.modules])\n"
+            "af.evaluate_policy(m, 'random', episodes=10)\n"
+            "print([h for h in heavy if h in sys.modules])\n")
+    done = _run(code, ROOT)
+    assert done.stdout.splitlines() == ["[]", "[]", "['numba']"], done.stderr
+
+
+def test_results_are_typed_and_consistent():
+    mission = af.load_mission("smoke", ["detection.radius_km=60"])
+    assert mission.detection.radius_km == 60
+    result = af.evaluate_policy(mission, "intercept", episodes=500, seed=9, record=2)
+    assert isinstance(result, af.Evaluation) and result.episodes == 500 and len(result.trajectories) == 2
+    rates = [result.success_rate, result.reached_rate, result.escaped_rate, result.timeout_rate]
+    assert sum(rates) == pytest.approx(1.0)
+    assert result.success_rate == np.mean(result.outcomes == af.Outcome.SUCCESS)
+    again = af.evaluate_policy(mission, af.make_policy("intercept", mission), episodes=500, seed=9)
+    assert np.array_equal(again.outcomes, result.outcomes)
+    assert set(result.to_dict()) >= {"mission", "policy", "seed", "episodes", "success_rate", "mean_steps"}
+
+
+def test_bad_override_names_the_field():
+    with pytest.raises(af.MissionError, match="ufv.sped_kmh"):
+        af.load_mission("paper-cond2", {"ufv.sped_kmh": 400})
+
+
+def test_run_pipeline_takes_another_learner(tmp_path):
+    """The learner step is pluggable: here one that 'learns' the pursuit baseline."""
+    from aerosurv_fdm.learn.trainer import TrainingSummary
+    from aerosurv_fdm.policies.baselines import PursuitPolicy
+
+    def pursuit_learner(mission, run_dir, episodes, progress):
+        summary = TrainingSummary(run_dir=run_dir, episodes=0, trained_now=0, block_success=(), wall_s=0.0,
+                                  cpu_s=0.0, learner="pursuit")
+        return af.Trained(summary, PursuitPolicy(mission))
+
+    mission = af.load_mission("smoke")
+    result = af.run_pipeline(mission, tmp_path / "run", eval_episodes=300, plot_episodes=0, fly_episodes=0,
+                             learner=pursuit_learner)
+    assert isinstance(result, af.RunResult) and result.flights is None and result.pictures == ()
+    trained, pursuit = result.evaluations["trained"], result.evaluations["pursuit"]
+    assert np.array_equal(trained.outcomes, pursuit.outcomes)  # same policy, same episodes
+    assert result.to_dict()["evaluation"]["pursuit"]["episodes"] == 300
+
+
+def test_no_exported_name_is_also_a_submodule():
+    """Importing a submodule binds its name on the package; an API name must never be one (e.g. evaluate)."""
+    import importlib.util
+
+    clashes = [n for n in af.__all__ if n != "__version__" and importlib.util.find_spec(f"aerosurv_fdm.{n}")]
+    assert clashes == []
+    assert callable(af.evaluate_policy) and callable(af.train) and callable(af.fly)
