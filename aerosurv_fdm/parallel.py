@@ -13,7 +13,6 @@ paths, so a cluster node needs the same aerosurv_fdm installed and nothing else.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import logging
 import math
@@ -71,40 +70,6 @@ class Workers:
     @property
     def uses_ray(self) -> bool:
         return self.count > 1
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
-
-
-def ray_address(text: str) -> str:
-    """argparse type: `auto`, HOST:PORT or ray://HOST:PORT."""
-    if text != "auto":
-        host, _, port = text.removeprefix("ray://").rpartition(":")
-        if not host or not port.isdigit():
-            raise argparse.ArgumentTypeError(f"expected auto, HOST:PORT or ray://HOST:PORT, got {text!r}")
-    return text
-
-
-def add_arguments(p: argparse.ArgumentParser, what: str = "episodes") -> None:
-    """--workers, --ray-address (and the chunk size) of every command that can spread its work."""
-    g = p.add_argument_group("parallel runs (Ray)")
-    g.add_argument("--workers", type=positive_int, default=1, metavar="N",
-                   help=f"run {what} in N parallel Ray workers (default 1: in this process, no Ray)")
-    g.add_argument("--ray-address", type=ray_address, default=None, metavar="ADDR",
-                   help="join a running Ray cluster (auto, HOST:PORT or ray://HOST:PORT) instead of starting "
-                        "a local one; see the README, 'Running on a cluster'")
-
-
-def workers_of(args: argparse.Namespace) -> Workers:
-    return Workers(args.workers, args.ray_address)
 
 
 def chunk_size(items: int, workers: int, item_s: float, overhead_s: float = TASK_OVERHEAD_S,

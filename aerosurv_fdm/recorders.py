@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from aerosurv_fdm.world.base import Outcome
+
 if TYPE_CHECKING:
     from aerosurv_fdm.world.base import Truth
     from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
@@ -43,8 +45,9 @@ class FlightLog:
 
 
 class DecisionLog:
-    """Per episode: every decision as {xy0, h0 (commanded heading before it), a, xy1} per searcher
-    arrays, and the simulated seconds flown (`sim_s`)."""
+    """Per episode: every decision flown for a whole step as {xy0, h0 (commanded heading before it), a,
+    xy1} per-searcher arrays, and the simulated seconds flown (`sim_s`). A step a detection ended is left
+    out: its truth holds the searchers where they were at the detection's instant, not at the step's end."""
 
     def __init__(self) -> None:
         self._done: list[dict[str, Any]] = []
@@ -58,8 +61,9 @@ class DecisionLog:
         else:
             xy0, h0, running = self._before
             for b in np.flatnonzero(running):
-                self._batch[b]["decisions"].append({"xy0": xy0[b], "h0": h0[b], "a": actions[b].copy(),
-                                                    "xy1": truth.searcher_xy[b].copy()})
+                if truth.outcome[b] != Outcome.SUCCESS:
+                    self._batch[b]["decisions"].append({"xy0": xy0[b], "h0": h0[b], "a": actions[b].copy(),
+                                                        "xy1": truth.searcher_xy[b].copy()})
                 self._batch[b]["sim_s"] = world.time_s
         self._before = (truth.searcher_xy.copy(), world.heading_cmd.copy(), truth.running.copy())
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import parallel
+from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.learn.trainer import Trainer, with_seed
@@ -183,8 +184,9 @@ def train_and_evaluate(run: Run, progress: parallel.Ticker | None = None) -> dic
               "curve": [[int(r["episode_end"]), r["success_rate"]] for r in rows], "evaluation": None}
     if run.eval_episodes:
         seed = run.mission.seed + 1  # episodes the training never saw, as `aerosurv run` does
-        result = evaluate(partial(make_world, run.mission), trainer.policy(), Sentinel.for_mission(run.mission),
-                          draw_episodes(rng(seed, "episodes"), run.eval_episodes), seed)
+        with deferred_interrupt():  # Ctrl-C after the evaluation (seconds), never inside a compiled kernel
+            result = evaluate(partial(make_world, run.mission), trainer.policy(), Sentinel.for_mission(run.mission),
+                              draw_episodes(rng(seed, "episodes"), run.eval_episodes), seed)
         record["evaluation"] = {o: result.rates()[f"{o}_rate"] for o in OUTCOMES} | {"seed": seed}
     tmp = run.run_dir / f"{RESULT}.tmp"
     tmp.write_text(json.dumps(record, indent=1), encoding="utf-8")

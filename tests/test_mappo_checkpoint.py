@@ -15,6 +15,7 @@ import pytest
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
 from aerosurv_fdm.learn.mappo import MappoTrainer
@@ -91,7 +92,7 @@ def test_a_policy_for_other_states_or_actions_is_refused(trained):
 def test_resume_refuses_another_mission(trained, tmp_path):
     mission, run, _ = trained
     other = mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY, "ufv.speed_kmh=400"))
-    with pytest.raises(CheckpointError, match="another mission"):
+    with pytest.raises(AerosurvError, match="with other settings: ufv.speed_kmh differs"):
         MappoTrainer(other, run, episodes=512).run(resume=True)
 
 

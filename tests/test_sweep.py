@@ -84,7 +84,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_rerun_completes_the_same_table(tmp_pat
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=120)
     assert child.returncode == 130, err
-    assert "finished runs are kept" in err and "Traceback" not in err
+    assert "finished runs are kept" in err and "resume with: aerosurv sweep" in err and "Traceback" not in err
     assert {d: _snapshot(d) for d in done} == kept  # the finished runs are intact
 
     assert main([*argv, "--quiet"]) == 0

@@ -28,6 +28,7 @@ import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import parallel
+from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import FLIGHT_ERROR, EvalTask, evaluate
 from aerosurv_fdm.evaluate import run as run_evaluation
@@ -84,7 +85,8 @@ class Every:
 def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes, seed: int,
                    workers: parallel.Workers) -> tuple[np.ndarray, list[dict], dict]:
     """Outcomes (FLIGHT_ERROR for a failed flight), per-decision records (start xy, commanded heading,
-    action, JSBSim end xy) and the speed: wall s (Ray start-up included), simulated s, Ray's share."""
+    action, JSBSim end xy) of every whole step (not the one a detection cut short) and the speed: wall s
+    (Ray start-up included), simulated s, Ray's share."""
     task = EvalTask(mission, "jsbsim", policy, episodes, seed, recorder=DecisionLog)
     result, runner = run_evaluation(task, workers, progress=Every(50, len(episodes)))
     for e, message in sorted(result.errors.items()):
@@ -175,9 +177,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="runs/compare")
     ap.add_argument("--no-mission-check", action="store_true",
                     help="load a trained policy whose mission hash differs (e.g. a field since dropped)")
-    parallel.add_arguments(ap, "the JSBSim flights")
+    add_worker_options(ap, "the JSBSim flights")
     args = ap.parse_args(argv)
-    workers = parallel.workers_of(args)
+    workers = workers_of(args)
     base = mission_mod.load(args.mission, tuple(args.overrides))
     flown = mission_mod.load(args.mission, tuple(args.overrides + args.jsbsim_overrides))
     seed = base.seed if args.seed is None else args.seed

@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm import parallel, sweep
+from aerosurv_fdm import sweep
+from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import Trajectory, evaluate
 from aerosurv_fdm.learn.policy import load_policy
@@ -210,7 +211,7 @@ def main() -> None:
     ap.add_argument("--no-docs", action="store_true", help="do not write docs/figures and docs/reproduction.md")
     ap.add_argument("--docs-only", action="store_true",
                     help="only rewrite docs/reproduction.md and the README block from docs/figures/*.json")
-    parallel.add_arguments(ap, "training runs")
+    add_worker_options(ap, "training runs")
     args = ap.parse_args()
     if args.docs_only:
         print(f"wrote {write_doc().relative_to(ROOT)} and the block in {write_readme().relative_to(ROOT)}")
@@ -220,7 +221,7 @@ def main() -> None:
     started = time.perf_counter()
     metrics: dict[int, list[list[dict[str, float]]]] = {c: [] for c in CONDITIONS}
     runs = runs_of(prefix, seeds, args.episodes, out)
-    for run, res in zip(runs, sweep.execute(runs, parallel.workers_of(args))):
+    for run, res in zip(runs, sweep.execute(runs, workers_of(args))):
         cond = int(run.point[0][1])
         print(f"{prefix}-cond{cond} seed {run.mission.seed}: final {100 * res['final_block']['success']:.1f} % "
               f"({res['status']})", flush=True)

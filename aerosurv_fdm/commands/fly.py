@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from aerosurv_fdm import parallel
+from aerosurv_fdm.commands import fly_mavlink
 from aerosurv_fdm.commands.common import (
     RUNS_DIR,
     add_episode_options,
@@ -26,9 +27,9 @@ from aerosurv_fdm.commands.common import (
     load_mission,
     seed_of,
 )
+from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import EvalResult, EvalTask, Trajectory, evaluate, outcome_name, stream
-from aerosurv_fdm.mavlink import session as mavlink_session
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import FlightLog
 from aerosurv_fdm.sentinel import Sentinel
@@ -45,8 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--out", default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)
-    parallel.add_arguments(p)
-    mavlink_session.add_arguments(p)
+    add_worker_options(p)
+    fly_mavlink.add_arguments(p)
     p.set_defaults(func=main)
 
 
@@ -106,12 +107,12 @@ def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
     seed = seed_of(args, mission)
-    workers = parallel.workers_of(args)
-    if mavlink_session.wants_mavlink(args):
+    workers = workers_of(args)
+    if fly_mavlink.wants_mavlink(args):
         if workers.uses_ray:
             raise AerosurvError("--workers N > 1 flies plain JSBSim episodes only: a MAVLink session (--gcs, "
                                 "--guidance, --tlog, --speed, --pilot-link, ...) stays one process")
-        emit(args, *mavlink_session.run_command(args, mission, seed))
+        emit(args, *fly_mavlink.run_command(args, mission, seed))
         return 0
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
     out.mkdir(parents=True, exist_ok=True)

@@ -14,8 +14,10 @@ import sys
 from pathlib import Path
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm import parallel, sweep
-from aerosurv_fdm.commands.common import RUNS_DIR, add_mission_argument, emit
+from aerosurv_fdm import sweep
+from aerosurv_fdm.commands.common import RUNS_DIR, add_mission_argument, emit, positive_int, resume_command
+from aerosurv_fdm.commands.workers import add_worker_options, workers_of
+from aerosurv_fdm.errors import Interrupted
 from aerosurv_fdm.progress import Progress
 
 LEARNERS = ("psev", "mappo")
@@ -30,30 +32,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "combination is run)")
     p.add_argument("--learner", choices=LEARNERS, default=None,
                    help="psev or mappo (default: the mission's training.learner)")
-    p.add_argument("--episodes", type=parallel.positive_int, default=None,
+    p.add_argument("--episodes", type=positive_int, default=None,
                    help="training episodes per run (default: the mission's plan)")
     p.add_argument("--eval-episodes", type=int, default=5000,
                    help="evaluation episodes per trained run, on new episodes (default 5000; 0: none)")
     p.add_argument("--out", default=None, help="sweep folder (default runs/sweep-<mission>)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no line per run")
-    parallel.add_arguments(p, "training runs")
+    add_worker_options(p, "training runs")
     p.set_defaults(func=main)
-
-
-def _interrupted(exc: BaseException | None) -> bool:
-    """Ctrl-C, also when it arrived inside a compiled kernel (numba then raises SystemError from it)."""
-    while exc is not None:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc = exc.__context__
-    return False
 
 
 def main(args: argparse.Namespace) -> int:
     if args.eval_episodes < 0:
         raise sweep.SweepError(f"--eval-episodes must be 0 or more, got {args.eval_episodes}")
-    workers = parallel.workers_of(args)
+    workers = workers_of(args)
     overrides = (*args.overrides, *([f"training.learner={args.learner}"] if args.learner else ()))
     name = mission_mod.load(args.mission, overrides).name
     out = Path(args.out) if args.out else RUNS_DIR / f"sweep-{name}"
@@ -70,13 +63,11 @@ def main(args: argparse.Namespace) -> int:
                     f"final block success {100 * record['final_block']['success']:.1f} %"
                 print(f"\r{run.label}, seed {run.mission.seed}: {record['status']}, {score} ({run.run_dir})",
                       file=sys.stderr, flush=True)
-    except (KeyboardInterrupt, SystemError) as exc:
-        if not _interrupted(exc):
-            raise
+    except KeyboardInterrupt:
         bar.close()
-        print(f"aerosurv sweep: interrupted after {len(records)} of {len(runs)} runs; the finished runs are kept, "
-              "rerun the same command to continue", file=sys.stderr)
-        return 130
+        print(f"aerosurv sweep: {len(records)} of {len(runs)} runs done; the finished runs are kept and a rerun "
+              "continues the others from their checkpoints", file=sys.stderr)
+        raise Interrupted(resume_command(args, out)) from None
     bar.close()
     rows = sweep.table(records)
     out.mkdir(parents=True, exist_ok=True)
