@@ -15,7 +15,7 @@ import pytest
 from aerosurv_fdm import sweep
 from aerosurv_fdm.cli import main
 
-SWEEP = ["sweep", "smoke", "--seeds", "1-3", "--episodes", "8000", "--eval-episodes", "200", "--json"]
+SWEEP = ["sweep", "smoke", "--seeds", "1-3", "--episodes", "5000", "--eval-episodes", "200", "--json"]
 # The child restores Python's Ctrl-C handler: a shell's background job may have inherited SIGINT ignored.
 CHILD = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
          "from aerosurv_fdm.cli import main; sys.exit(main(sys.argv[1:]))")
@@ -64,19 +64,27 @@ def _snapshot(run_dir: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
 
 
-@pytest.mark.parametrize("workers", ["1", "2"])
-def test_ctrl_c_keeps_finished_runs_and_a_rerun_completes_the_same_table(tmp_path, capsys, workers):
-    assert main([*SWEEP, "--quiet", "--out", str(tmp_path / "straight")]) == 0
-    straight = _table(capsys.readouterr().out)
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory) -> list:
+    """The table of the sweep run without interruption."""
+    out = tmp_path_factory.mktemp("straight")
+    proc = subprocess.run([sys.executable, "-c", CHILD, *SWEEP, "--quiet", "--out", str(out)], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return _table(proc.stdout)
 
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_keeps_finished_runs_and_a_rerun_completes_the_same_table(tmp_path, capsys, straight, workers):
+    """Interrupted in this process or with its runs on Ray workers; the rerun (in-process) finishes it."""
     out = tmp_path / "interrupted"
-    argv = [*SWEEP, "--out", str(out), "--workers", workers]
-    child = subprocess.Popen([sys.executable, "-c", CHILD, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True)
+    argv = [*SWEEP, "--out", str(out)]
+    child = subprocess.Popen([sys.executable, "-c", CHILD, *argv, "--workers", workers], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 180
     while time.monotonic() < deadline and child.poll() is None:  # one run finished, another mid-training
         done = [d for d in out.glob("*__s*") if (d / sweep.RESULT).exists()]
-        if done and any(0 < _trained(d) <= 6000 for d in out.glob("*__s*") if d not in done):
+        if done and any(0 < _trained(d) <= 3500 for d in out.glob("*__s*") if d not in done):
             break
         time.sleep(0.01)
     assert child.poll() is None, "the sweep ended before it could be interrupted"
