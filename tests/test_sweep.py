@@ -84,7 +84,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_rerun_completes_the_same_table(tmp_pat
     deadline = time.monotonic() + 180
     while time.monotonic() < deadline and child.poll() is None:  # one run finished, another mid-training
         done = [d for d in out.glob("*__s*") if (d / sweep.RESULT).exists()]
-        if done and any(0 < _trained(d) <= 3500 for d in out.glob("*__s*") if d not in done):
+        if done and any(0 < _trained(d) <= 1000 for d in out.glob("*__s*") if d not in done):
             break
         time.sleep(0.01)
     assert child.poll() is None, "the sweep ended before it could be interrupted"
