@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from aerosurv_fdm.commands.common import plural
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.mavlink.signing import load_key
@@ -127,10 +128,11 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
 
     summary = fly(mission, policy, opts, args.episodes, seed, args.backend, on_episode=progress, notify=notify)
     summary.pop("final_searcher_xy_km")
+    sent = ", ".join(f"{name} {n:,} B" for name, n in summary["bytes_by_link"].items()) or "none"
+    events = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary["counters"].items()) or "none"
     text = (
-        f"{opts.guidance} guidance, {args.backend} world, {args.episodes} episodes "
-        f"in {summary['wall_s']:.2f} s: "
-        f"success {100 * summary['success_rate']:.1f} %; bytes sent per link {summary['bytes_by_link']}; "
-        f"counters {summary['counters']}"
+        f"{opts.guidance} guidance, {args.backend} world, {plural(args.episodes, 'episode')} "
+        f"in {summary['wall_s']:.2f} s: success {100 * summary['success_rate']:.1f} %\n"
+        f"sent per link: {sent}; refused or unusual MAVLink events (see --verbose): {events}"
     )
     return summary, text

@@ -12,7 +12,7 @@ import logging
 import sys
 from pathlib import Path
 
-from aerosurv_fdm.commands.common import add_mission_argument, add_seed_option, load_mission
+from aerosurv_fdm.commands.common import add_mission_argument, add_seed_option, load_mission, plural
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.session import make_pilot
@@ -77,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
     print(
         json.dumps(result)
         if args.json
-        else f"pilot: {pilot.stats['decisions']} decisions, "
-        f"{len(pilot.outcomes)} episodes: {'; '.join(pilot.outcomes[-3:])}"
+        else f"pilot: {plural(pilot.stats['decisions'], 'decision')} in "
+        f"{plural(len(pilot.outcomes), 'episode')}; the last: {'; '.join(pilot.outcomes[-3:]) or 'none'}"
     )
     return 0
