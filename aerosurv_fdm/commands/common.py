@@ -60,7 +60,8 @@ def add_output_options(p: argparse.ArgumentParser) -> None:
 
 def add_mission_argument(p: argparse.ArgumentParser, optional: bool = False) -> None:
     """MISSION: required, or (optional) defaulting to the quick start's preset."""
-    what = "mission YAML file or preset name (paper-cond2, ...; see the README's missions table)"
+    presets = ", ".join(sorted(path.stem for path in mission_mod.MISSIONS_DIR.glob("*.yaml")))
+    what = f"mission YAML file or preset name ({presets})"
     p.add_argument("mission", nargs="?" if optional else None, default=None,
                    help=f"{what}; default: {mission_mod.DEFAULT_MISSION.stem}" if optional else what)
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
