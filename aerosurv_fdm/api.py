@@ -57,20 +57,14 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
     """Train the mission's learner (`training.learner`: PSw/EV or MAPPO) into `run_dir`.
 
     `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's plan; `resume` continues the
-    folder's run (to the result an uninterrupted run gives). Returns the summary and the trained policy.
+    folder's run (to the result an uninterrupted run gives). Returns the summary and the trained policy, the
+    one `run_pipeline` evaluates.
     """
-    from aerosurv_fdm.learn.trainer import Trainer, default_run_dir
-    from aerosurv_fdm.pipeline import Trained
+    from aerosurv_fdm.learn.trainer import default_run_dir
+    from aerosurv_fdm.pipeline import LEARNERS
 
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
-    if mission.training.learner == "mappo":
-        from aerosurv_fdm.learn.mappo import MappoTrainer
-
-        trainer: Any = MappoTrainer(mission, run_dir, episodes=episodes, progress=progress)
-    else:
-        trainer = Trainer(mission, run_dir, episodes=episodes, progress=progress)
-    summary = trainer.run(resume=resume)
-    return Trained(summary, trainer.policy())
+    return LEARNERS[mission.training.learner](mission, run_dir, episodes, progress, resume=resume)
 
 
 def evaluate_policy(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1000, seed: int | None = None,

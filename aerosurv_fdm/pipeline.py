@@ -42,20 +42,20 @@ class Learner(Protocol):
 
 
 def psev(mission: Mission, run_dir: Path, episodes: int | None = None,
-         progress: TrainingProgress | None = None) -> Trained:
+         progress: TrainingProgress | None = None, resume: bool = True) -> Trained:
     """The paper's learner: PSw/EV on the RBF network (resumes an interrupted or finished run folder)."""
     trainer = Trainer(mission, run_dir, episodes=episodes, progress=progress)
-    summary = trainer.run(resume=True)
+    summary = trainer.run(resume=resume)
     return Trained(summary, trainer.policy())
 
 
 def mappo(mission: Mission, run_dir: Path, episodes: int | None = None,
-          progress: TrainingProgress | None = None) -> Trained:
+          progress: TrainingProgress | None = None, resume: bool = True) -> Trained:
     """The deep cooperative learner (torch); its policy plays the argmax action, as it is evaluated."""
     from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
 
     trainer = MappoTrainer(mission, run_dir, episodes=episodes, progress=progress)
-    summary = trainer.run(resume=True)
+    summary = trainer.run(resume=resume)
     return Trained(summary, trainer.policy(greedy=True))
 
 

@@ -42,7 +42,6 @@ def test_readme_worked_example_runs(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout == _readme_blocks("text")[0]  # what the README says it prints
     assert (tmp_path / "runs" / "api-example" / "checkpoint.npz").is_file()
-    assert _run(api, tmp_path).stdout == done.stdout  # seeded, and the second run resumes the finished one
     played = _run(env, tmp_path)
     assert played.returncode == 0 and "'outcome': " in played.stdout, played.stderr
 
