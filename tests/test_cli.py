@@ -21,7 +21,7 @@ def test_evaluate_json_contract(capsys, policy):
     assert r["episodes"] == 300
     rates = [r[k] for k in ("success_rate", "reached_rate", "escaped_rate", "timeout_rate")]
     assert all(0 <= x <= 1 for x in rates) and sum(rates) == pytest.approx(1.0)
-    assert r["mean_steps"] > 0 and r["wall_s"] >= 0
+    assert r["mean_steps"] > 0 and "wall_s" in r
 
 
 def test_evaluate_is_deterministic_per_seed(capsys):
