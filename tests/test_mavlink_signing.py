@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import os
 
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, make_fleet, set_guided
+from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, exchange, make_fleet, set_guided, set_mode
 
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import link, modes
 from aerosurv_fdm.mavlink.modes import AUTO as MODE_AUTO
 from aerosurv_fdm.mavlink.modes import GUIDED as MODE_GUIDED
 
@@ -89,3 +89,28 @@ def test_unsigned_heartbeat_is_accepted_and_counted():
     fleet.service()
     assert (GCS_SYSID, GCS_COMPID) in fleet.ports[0].heard
     assert fleet.ports[0].parser.stats["unsigned_accepted"] == 1
+
+
+def _operator_requests(codec: link.Codec, sysid: int) -> list[bytes]:
+    """A parameter write, a mode change, a mission download and a stream-rate change."""
+    return [
+        codec.encode("PARAM_SET", target_system=sysid, target_component=1, param_id=b"ROLL_LIMIT_DEG",
+                     param_value=20.0, param_type=link.PARAM_TYPE_REAL32),
+        set_mode(codec, sysid, modes.RTL),
+        codec.encode("MISSION_REQUEST_LIST", target_system=sysid, target_component=1, mission_type=1),
+        codec.encode("PARAM_REQUEST_LIST", target_system=sysid, target_component=1),
+        command_long(codec, sysid, link.CMD_SET_MESSAGE_INTERVAL, link.message_id("ATTITUDE"), -1),
+    ]
+
+
+def test_unsigned_operator_requests_are_ignored_signed_ones_answered():
+    _, fleet, gcs = make_fleet(KEY)
+    v = fleet.searchers[1]
+    assert exchange(fleet, gcs, *_operator_requests(link.Codec(GCS_SYSID, GCS_COMPID), v.sysid)) == []
+    assert fleet.ports[0].parser.stats["unsigned_rejected"] == 5
+    assert v.mode == MODE_AUTO and v.params["ROLL_LIMIT_DEG"] == 30.0 and fleet.flight.orbits[1] is None
+    got = exchange(fleet, gcs, *_operator_requests(link.Codec(GCS_SYSID, GCS_COMPID, KEY), v.sysid),
+                   parser=link.Parser(KEY))
+    assert {"PARAM_VALUE", "COMMAND_ACK", "MISSION_COUNT", "HEARTBEAT"} <= {m.get_type() for m in got}
+    assert all(link.is_signed(m) for m in got)
+    assert v.mode == modes.RTL and v.params["ROLL_LIMIT_DEG"] == 20.0
