@@ -18,6 +18,8 @@ heading here is the project's math angle: rad counter-clockwise from +x (east).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 WGS84_A = 6378137.0  # semi-major axis, m
@@ -79,6 +81,7 @@ class LocalFrame:
         self._east = np.array([-np.sin(lon), np.cos(lon), 0.0])
         self._north = _local_north(lat, lon)
         self._up = np.cross(self._east, self._north)
+        self._basis = tuple(tuple(float(c) for c in v) for v in (self._origin, self._east, self._north, self._up))
 
     def to_plane(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Geodetic latitude/longitude (deg) of a surface point -> plane (x_km east, y_km north)."""
@@ -113,3 +116,44 @@ class LocalFrame:
         """True course (deg) at a point -> plane math heading (rad CCW from east, [-pi, pi))."""
         plane_course = np.radians(course_deg) + self.north_rotation(lat_deg, lon_deg)
         return wrap_pi(np.pi / 2.0 - plane_course)
+
+    # One point in plain floats: the same formulas as above, for callers that convert a handful of points
+    # per step (the MAVLink fleet and pilot), where numpy's per-call cost is 10-20x the arithmetic.
+
+    def point_to_plane(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
+        """`to_plane` of one point."""
+        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), _ = self._basis
+        x, y, z = _point_ecef(math.radians(lat_deg), math.radians(lon_deg))
+        dx, dy, dz = x - ox, y - oy, z - oz
+        return (dx * ex + dy * ey + dz * ez) / 1000.0, (dx * nx + dy * ny + dz * nz) / 1000.0
+
+    def point_to_geodetic(self, x_km: float, y_km: float) -> tuple[float, float]:
+        """`to_geodetic` of one point."""
+        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), (ux, uy, uz) = self._basis
+        xm, ym = x_km * 1000.0, y_km * 1000.0
+        px, py, pz = ox + xm * ex + ym * nx, oy + xm * ey + ym * ny, oz + xm * ez + ym * nz
+        wa, wb = 1.0 / WGS84_A**2, 1.0 / WGS84_B**2
+        qa = wa * ux**2 + wa * uy**2 + wb * uz**2
+        qb = 2.0 * (wa * px * ux + wa * py * uy + wb * pz * uz)
+        qc = wa * px**2 + wa * py**2 + wb * pz**2 - 1.0
+        u = (-qb + math.sqrt(qb**2 - 4.0 * qa * qc)) / (2.0 * qa)
+        x, y, z = px + u * ux, py + u * uy, pz + u * uz
+        r = math.hypot(x, y)
+        ep2 = (WGS84_A**2 - WGS84_B**2) / WGS84_B**2
+        beta = math.atan2(WGS84_A * z, WGS84_B * r)
+        lat = math.atan2(z + ep2 * WGS84_B * math.sin(beta) ** 3, r - WGS84_E2 * WGS84_A * math.cos(beta) ** 3)
+        return math.degrees(lat), math.degrees(math.atan2(y, x))
+
+    def point_north_rotation(self, lat_deg: float, lon_deg: float) -> float:
+        """`north_rotation` at one point."""
+        _, (ex, ey, ez), (nx, ny, nz), _ = self._basis
+        lat, lon = math.radians(lat_deg), math.radians(lon_deg)
+        tx, ty, tz = -math.sin(lat) * math.cos(lon), -math.sin(lat) * math.sin(lon), math.cos(lat)
+        return math.atan2(tx * ex + ty * ey + tz * ez, tx * nx + ty * ny + tz * nz)
+
+
+def _point_ecef(lat_rad: float, lon_rad: float) -> tuple[float, float, float]:
+    """`_ecef` of one surface point."""
+    sin_lat, cos_lat = math.sin(lat_rad), math.cos(lat_rad)
+    n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sin_lat**2)
+    return n * cos_lat * math.cos(lon_rad), n * cos_lat * math.sin(lon_rad), n * (1.0 - WGS84_E2) * sin_lat

@@ -87,3 +87,16 @@ def test_north_rotation_keeps_a_plane_straight_line_straight() -> None:
         x, y = FRAME.to_plane(lat, lon)
     cross = -(x[0] - 250.0) * np.sin(heading) + (y[0] + 100.0) * np.cos(heading)
     assert abs(cross) < 0.05  # km over a 30 km leg; without the rotation it is ~1.3 km
+
+
+def test_one_point_methods_agree_with_the_array_methods() -> None:
+    frame = LocalFrame(45.0, 10.0)
+    gen = np.random.default_rng(4)
+    x, y = gen.uniform(-350.0, 350.0, 200), gen.uniform(-350.0, 350.0, 200)
+    lat, lon = frame.to_geodetic(x, y)
+    px, py = frame.to_plane(lat, lon)
+    rot = frame.north_rotation(lat, lon)
+    for k in range(200):
+        assert frame.point_to_geodetic(x[k], y[k]) == pytest.approx((lat[k], lon[k]), abs=1e-11)
+        assert frame.point_to_plane(lat[k], lon[k]) == pytest.approx((px[k], py[k]), abs=1e-9)
+        assert frame.point_north_rotation(lat[k], lon[k]) == pytest.approx(rot[k], abs=1e-12)

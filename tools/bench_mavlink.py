@@ -1,52 +1,66 @@
-"""Benchmark of the MAVLink path: overhead against direct guidance at --speed max, and GCS-link bytes/s.
+"""Benchmark of the MAVLink path: overhead against direct guidance at --speed max, stream rates, GCS-link bytes/s.
 
-    python tools/bench_mavlink.py [--episodes 200] [--jsbsim-episodes 3] [--equivalence 1000] [--window 20]
+    python tools/bench_mavlink.py [--episodes 200] [--repeat 5] [--jsbsim-episodes 3] [--equivalence 1000]
+                                  [--window 20] [--policy intercept]
 
 Overhead: the same seeded episodes flown with direct guidance and with the in-process pilot over
-MAVLink (lock-stepped, unpaced), after one warm-up episode each (compiled kernels, JSBSim load);
-the ratio is mavlink wall time / direct wall time in this one run. Bytes: a real UDP ground-station
-link at --speed 120 for `--window` seconds of wall time, counted at the receiving socket.
-Equivalence: per baseline, seeded episodes whose outcome or length differ between the two modes.
+MAVLink (lock-stepped, unpaced), after one warm-up episode each (compiled kernels, JSBSim load), the
+two modes interleaved `--repeat` times; the ratio is the best MAVLink time / the best direct time in
+this one run, in wall time and in CPU time of the process (CPU time is the steadier figure on a shared
+machine). Two wirings: `bare` (nothing attached: direct guidance then encodes no telemetry at all) and
+`same_outputs` (both modes write a tlog, so both present the same telemetry; the difference is the
+guidance path alone). Rates: a real UDP ground-station link at --speed 120 for `--window` seconds of
+wall time, counted per (vehicle, message) at the receiving socket, with the bytes. Equivalence: per
+baseline, seeded episodes whose outcome or length differ between the two modes.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import threading
 import time
+from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.session import FlyOptions, fly
+from aerosurv_fdm.mavlink.streams import default_rates
 from aerosurv_fdm.policies.resolve import make_policy
 
 
-def overhead(mission: mission_mod.Mission, backend: str, episodes: int) -> dict:
-    policy = "intercept"
-    for guidance in ("direct", "mavlink"):  # warm-up
-        fly(mission, make_policy(policy, mission), FlyOptions(guidance=guidance), 1, seed=99, backend=backend)
-    walls, outcomes = {}, {}
-    for guidance in ("direct", "mavlink"):
-        s = fly(
-            mission,
-            make_policy(policy, mission),
-            FlyOptions(guidance=guidance),
-            episodes,
-            seed=1,
-            backend=backend,
-        )
-        walls[guidance], outcomes[guidance] = s["wall_s"], s["outcomes"]
-    return {
-        "backend": backend,
-        "episodes": episodes,
-        "direct_s": walls["direct"],
-        "mavlink_s": walls["mavlink"],
-        "ratio": round(walls["mavlink"] / walls["direct"], 3),
-        "same_outcomes": outcomes["direct"] == outcomes["mavlink"],
-    }
+def overhead(mission: mission_mod.Mission, backend: str, episodes: int, repeat: int, policy: str) -> dict:
+    out: dict = {"backend": backend, "episodes": episodes, "policy": policy, "repeat": repeat}
+    for wiring, tlog in (("bare", None), ("same_outputs", Path(os.devnull))):
+        for guidance in ("direct", "mavlink"):  # warm-up
+            fly(mission, make_policy(policy, mission), FlyOptions(guidance=guidance), 1, seed=99, backend=backend)
+        wall: dict[str, list[float]] = {"direct": [], "mavlink": []}
+        cpu: dict[str, list[float]] = {"direct": [], "mavlink": []}
+        outcomes, decisions = {}, 0
+        for _ in range(repeat):
+            for guidance in ("direct", "mavlink"):
+                start = time.process_time()
+                s = fly(mission, make_policy(policy, mission), FlyOptions(guidance=guidance, tlog=tlog), episodes,
+                        seed=1, backend=backend)
+                cpu[guidance].append(time.process_time() - start)
+                wall[guidance].append(s["wall_s"])
+                outcomes[guidance], decisions = s["outcomes"], sum(s["steps"])
+        best = {k: (min(wall[k]), min(cpu[k])) for k in wall}
+        out[wiring] = {
+            "decisions": decisions,
+            "direct_wall_s": round(best["direct"][0], 4),
+            "mavlink_wall_s": round(best["mavlink"][0], 4),
+            "ratio_wall": round(best["mavlink"][0] / best["direct"][0], 3),
+            "direct_cpu_us_per_decision": round(best["direct"][1] / decisions * 1e6, 1),
+            "mavlink_cpu_us_per_decision": round(best["mavlink"][1] / decisions * 1e6, 1),
+            "ratio_cpu": round(best["mavlink"][1] / best["direct"][1], 3),
+            "same_outcomes": outcomes["direct"] == outcomes["mavlink"],
+        }
+    return out
 
 
 def equivalence(mission: mission_mod.Mission, episodes: int) -> dict:
@@ -76,56 +90,89 @@ def equivalence(mission: mission_mod.Mission, episodes: int) -> dict:
     return out
 
 
-def gcs_bytes(mission: mission_mod.Mission, window_s: float) -> dict:
+class _WindowDone(Exception):
+    """The measurement window is over."""
+
+
+def gcs_link(mission: mission_mod.Mission, window_s: float) -> dict:
+    """A real UDP ground station at --speed 120: message rates per vehicle and type, and bytes, over the window."""
     observer = link.open_link("udpin:127.0.0.1:0")
-    counts = {"bytes": 0, "frames": 0}
+    parser = link.Parser()
+    seen: Counter = Counter()
+    first: dict[tuple[int, str], float] = {}
+    last: dict[tuple[int, str], float] = {}
+    counts = {"bytes": 0, "datagrams": 0}
     stop = threading.Event()
+    measured = {}
 
     def receive() -> None:
-        start = time.monotonic()
-        while not stop.is_set() and time.monotonic() - start < window_s:
+        start = None
+        while not stop.is_set():
             for datagram in observer.recv(0.1):
+                start = start or time.monotonic()
                 counts["bytes"] += len(datagram)
-                counts["frames"] += 1
-        stop.set()
+                counts["datagrams"] += 1
+                now = time.monotonic()
+                for m in parser.feed(datagram):
+                    key = (m.get_srcSystem(), m.get_type())
+                    seen[key] += 1
+                    first.setdefault(key, now)
+                    last[key] = now
+            if start is not None and time.monotonic() - start >= window_s:
+                measured["s"] = time.monotonic() - start
+                stop.set()
 
     opts = FlyOptions(guidance="mavlink", gcs=[f"udpout:127.0.0.1:{observer.local_port}"], speed=120.0)
     thread = threading.Thread(target=receive)
     thread.start()
-    t0 = time.monotonic()
-    episodes = 0
-    while not stop.is_set():
-        fly(mission, make_policy("intercept", mission), opts, 1, seed=episodes + 1, backend="kinematic")
-        episodes += 1
-    wall = time.monotonic() - t0
+
+    def enough(*_: object) -> None:
+        if stop.is_set():
+            raise _WindowDone
+
+    try:  # one fleet for the whole window: its schedules run undisturbed
+        fly(mission, make_policy("intercept", mission), opts, 10**6, seed=1, backend="kinematic", on_episode=enough)
+    except _WindowDone:
+        pass
     thread.join()
     observer.close()
-    vehicles = mission.searchers.count + 1
+    window = measured["s"]
+    vehicles = sorted({s for s, _ in seen})
+    rates = default_rates(mission.mavlink)
+    measured_hz = {  # (count - 1) / (last - first) per vehicle: the schedule's own period
+        name: [round((seen[(s, name)] - 1) / (last[(s, name)] - first[(s, name)]), 3) for s in vehicles]
+        for name in rates
+    }
     return {
-        "window_s": round(min(wall, window_s), 1),
+        "window_s": round(window, 1),
         "vehicles": vehicles,
-        "frames": counts["frames"],
-        "bytes_per_s_per_vehicle": round(counts["bytes"] / window_s / vehicles, 1),
+        "configured_hz": rates,
+        "measured_hz_per_vehicle": measured_hz,  # GLOBAL_POSITION_INT includes the decision-point bursts
+        "datagrams": counts["datagrams"],
+        "bytes_per_s_per_vehicle": round(counts["bytes"] / window / len(vehicles), 1),
     }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--repeat", type=int, default=5, help="interleaved rounds of both modes; the best of each counts")
+    ap.add_argument("--policy", default="intercept")
     ap.add_argument("--jsbsim-episodes", type=int, default=3)
-    ap.add_argument("--window", type=float, default=20.0)
+    ap.add_argument("--window", type=float, default=20.0, help="seconds of the GCS-link measurement (0 = skip)")
     ap.add_argument(
         "--equivalence", type=int, default=1000, metavar="N", help="episodes per baseline (0 = skip)"
     )
     args = ap.parse_args()
     mission = mission_mod.load("quickstart")
-    out = {"kinematic": overhead(mission, "kinematic", args.episodes)}
+    out = {"load_average": os.getloadavg(), "kinematic": overhead(mission, "kinematic", args.episodes, args.repeat,
+                                                                   args.policy)}
     if args.jsbsim_episodes:
-        out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes)
+        out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes, 1, args.policy)
     if args.equivalence:
         out["equivalence"] = equivalence(mission, args.equivalence)
     if args.window:
-        out["gcs_link"] = gcs_bytes(mission, args.window)
+        out["gcs_link"] = gcs_link(mission, args.window)
     print(json.dumps(out, indent=1))
 
 

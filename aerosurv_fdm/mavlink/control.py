@@ -16,7 +16,7 @@ same way. The rules:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from aerosurv_fdm.mavlink import link, modes
 
@@ -93,7 +93,8 @@ class Control:
             if not switch_mode:
                 return Verdict(link.RESULT_FAILED, f"guidance needs GUIDED, the mode is {modes.name(self.mode)}")
             self.mode = modes.GUIDED
-        self.guidance = replace(guidance, serial=self.guidance.serial + 1)
+        g = guidance
+        self.guidance = Guidance(g.kind, g.course_deg, g.point, g.radius_m, self.guidance.serial + 1)
         self.decisions += 1
         if src != self.pilot:
             self.held_by = src

@@ -226,16 +226,20 @@ class Fleet:
                 messages = port.parser.feed(datagram)
                 if messages and peer is not None:
                     port.transport.add_peer(peer)  # only a sender of valid frames gets telemetry
+                replies: list[bytes] = []
+                news: list[bytes] = []
                 for msg in messages:
                     if self.tlog is not None:
                         self.tlog.write(link.frame_bytes(msg))
                     try:
-                        self._dispatch(port, msg)
+                        self._dispatch(port, msg, replies, news)
                     except Exception:  # noqa: BLE001 - one bad message must never stop the fleet
                         link.count(self.stats, "handler_exception")
                         log.exception(
                             "fleet: message %s from %s crashed its handler", msg.get_type(), port.name
                         )
+                self._send(replies, [port])  # the answers to one datagram in one datagram
+                self._send(news)
 
     @staticmethod
     def _receive(transport: link.Transport) -> list[tuple[bytes, tuple[str, int] | None]]:
@@ -243,7 +247,8 @@ class Fleet:
             return transport.recv_from(0.0)
         return [(d, None) for d in transport.recv(0.0)]
 
-    def _dispatch(self, port: Port, msg: link.Message) -> None:
+    def _dispatch(self, port: Port, msg: link.Message, replies: list[bytes], news: list[bytes]) -> None:
+        """Route one message to its vehicle: its answers into `replies` (this link), news for every link."""
         if msg.get_type() == "HEARTBEAT":
             port.heard.add((msg.get_srcSystem(), msg.get_srcComponent()))
             return
@@ -253,11 +258,11 @@ class Fleet:
             link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
         reply = vehicle.handle(msg, self.clock(), port.streams)
-        self._send(reply.frames, [port])
-        self._send(reply.broadcast)
+        replies += reply.frames
+        news += reply.broadcast
         if reply.wanted:
             made: dict = {}
-            self._send([self._streamed(vehicle.sysid, name, made) for name in reply.wanted], [port])
+            replies += [self._streamed(vehicle.sysid, name, made) for name in reply.wanted]
         i = self._index.get(vehicle.sysid)
         if i is None:
             return

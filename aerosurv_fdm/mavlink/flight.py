@@ -95,10 +95,11 @@ class StepFlight:
     def reset(self, episode: Episodes) -> Truth:
         truth = self.world.reset(episode)
         self._target = truth.searcher_heading[0].copy()
-        self._tracks: list[tuple[np.ndarray, np.ndarray]] | None = None  # the open leg's (times, xy) per searcher
+        self._tracks: list[tuple[np.ndarray, np.ndarray]] | None = None  # an orbit leg's (times, xy) per searcher
+        self._from_xy = truth.searcher_xy[0].copy()
         self._ufv_from = truth.ufv_xy[0].copy()
         self._elapsed: float | None = None  # None: the next leg has not started
-        self._geo: tuple[np.ndarray, ...] | None = None
+        self._geo: tuple[list[float], list[float], list[float]] | None = None
         return truth
 
     def steer_delta(self, i: int, delta_rad: float) -> None:
@@ -109,11 +110,10 @@ class StepFlight:
         self.orbits[i] = None
         if self._elapsed is None:  # at a decision point: the north rotation is known from the last report
             rot = self._decision_geo()[2][i]
-            self._target[i] = (math.pi / 2.0 - (math.radians(course_deg) + rot) + math.pi) % (2 * math.pi) - math.pi
-            return
-        x, y, _ = self.position(i)
-        lat, lon = self.frame.to_geodetic(np.array(x), np.array(y))
-        self._target[i] = self.frame.plane_heading(course_deg, lat, lon)
+        else:
+            x, y, _ = self.position(i)
+            rot = self.frame.point_north_rotation(*self.frame.point_to_geodetic(x, y))
+        self._target[i] = _plane_heading(course_deg, rot)
 
     def follow(self, i: int, orbit: guidance.Orbit | None) -> None:
         self.orbits[i] = orbit  # None: the next leg holds the heading this one ends with
@@ -124,14 +124,13 @@ class StepFlight:
     def _start_leg(self) -> None:
         tr = self.truth
         self._ufv_from = tr.ufv_xy[0].copy()
+        self._from_xy = tr.searcher_xy[0].copy()
         turns = np.asarray(wrap_pi(self._target - tr.searcher_heading[0]), dtype=float)
         if any(o is not None for o in self.orbits):
             self._tracks = self._step_flown(turns)
-        else:
-            start = tr.searcher_xy[0].copy()
-            # the exact commanded change, not rounded to the nearest discrete action
+        else:  # the exact commanded change, not rounded to the nearest discrete action
+            self._tracks = None  # straight from start to end, for display
             self.world.step_turns(turns[None])
-            self._tracks = [(np.array([0.0, 1.0]), np.stack([start[i], tr.searcher_xy[0, i]])) for i in range(self.n)]
         self._target = tr.searcher_heading[0].copy()
         self._elapsed = 0.0
         self._geo = None
@@ -177,10 +176,13 @@ class StepFlight:
 
     def position(self, i: int) -> tuple[float, float, float]:
         tr = self.truth
-        if self._elapsed is None or self._tracks is None:
+        if self._elapsed is None:
             return float(tr.searcher_xy[0, i, 0]), float(tr.searcher_xy[0, i, 1]), float(tr.searcher_heading[0, i])
-        t, xy = self._tracks[i]
         f = self._frac()
+        if self._tracks is None:
+            t, xy = (0.0, 1.0), (self._from_xy[i], tr.searcher_xy[0, i])
+        else:
+            t, xy = self._tracks[i]
         k = min(max(int(np.searchsorted(t, f, side="right")) - 1, 0), len(t) - 2)
         seg = xy[k + 1] - xy[k]
         w = 0.0 if t[k + 1] <= t[k] else (f - t[k]) / (t[k + 1] - t[k])
@@ -188,24 +190,23 @@ class StepFlight:
         heading = math.atan2(seg[1], seg[0]) if np.any(seg) else float(tr.searcher_heading[0, i])
         return float(p[0]), float(p[1]), heading
 
-    def _decision_geo(self) -> tuple[np.ndarray, ...]:
-        """Searchers' and UFV's lat, lon and north rotation at the decision point, in one batched conversion."""
+    def _decision_geo(self) -> tuple[list[float], list[float], list[float]]:
+        """Searchers' and then the UFV's lat, lon and north rotation at the decision point, computed once."""
         if self._geo is None:
-            tr = self.truth
-            x = np.append(tr.searcher_xy[0, :, 0], tr.ufv_xy[0, 0])
-            y = np.append(tr.searcher_xy[0, :, 1], tr.ufv_xy[0, 1])
-            lat, lon = self.frame.to_geodetic(x, y)
-            self._geo = (lat, lon, self.frame.north_rotation(lat, lon))
+            tr, frame = self.truth, self.frame
+            points = [frame.point_to_geodetic(float(x), float(y)) for x, y in tr.searcher_xy[0]]
+            points.append(frame.point_to_geodetic(float(tr.ufv_xy[0, 0]), float(tr.ufv_xy[0, 1])))
+            lat, lon = [p[0] for p in points], [p[1] for p in points]
+            self._geo = (lat, lon, [frame.point_north_rotation(a, b) for a, b in points])
         return self._geo
 
     def searchers(self) -> list[AircraftState]:
         if self._elapsed is not None:
             return [self.searcher(i) for i in range(self.n)]
         lat, lon, rot = self._decision_geo()
-        heading = np.append(self.truth.searcher_heading[0], self.truth.ufv_heading[0])
-        course = np.degrees(np.pi / 2.0 - heading - rot) % 360.0
+        heading = self.truth.searcher_heading[0]
         return [
-            AircraftState(float(lat[i]), float(lon[i]), self.alt_m, float(course[i]) % 360.0, self.speed_ms)
+            AircraftState(lat[i], lon[i], self.alt_m, _true_course(float(heading[i]), rot[i]), self.speed_ms)
             for i in range(self.n)
         ]
 
@@ -217,19 +218,26 @@ class StepFlight:
         tr, f = self.truth, self._frac()
         if self._elapsed is None:
             lat, lon, rot = self._decision_geo()
-            course = math.degrees(math.pi / 2.0 - tr.ufv_heading[0] - rot[-1]) % 360.0
-            return float(lat[-1]), float(lon[-1]), course % 360.0, self.ufv_speed_ms
+            return lat[-1], lon[-1], _true_course(float(tr.ufv_heading[0]), rot[-1]), self.ufv_speed_ms
         xy = self._ufv_from + f * (tr.ufv_xy[0] - self._ufv_from)
-        st = _state(self.frame, xy[0], xy[1], tr.ufv_heading[0], 0.0, self.ufv_speed_ms)
+        st = _state(self.frame, float(xy[0]), float(xy[1]), float(tr.ufv_heading[0]), 0.0, self.ufv_speed_ms)
         return st.lat_deg, st.lon_deg, st.course_deg, self.ufv_speed_ms
 
 
-def _state(
-    frame: LocalFrame, x: float, y: float, heading: float, alt_m: float, speed_ms: float
-) -> AircraftState:
-    lat, lon = frame.to_geodetic(np.array(x), np.array(y))
-    course = float(frame.true_course_deg(heading, lat, lon))
-    return AircraftState(float(lat), float(lon), alt_m, course, speed_ms)
+def _true_course(heading_rad: float, rot: float) -> float:
+    """Plane heading -> true course (deg, [0, 360)) with the north rotation at the point (geodesy's formula)."""
+    course = math.degrees(math.pi / 2.0 - heading_rad - rot) % 360.0
+    return 0.0 if course >= 360.0 else course
+
+
+def _plane_heading(course_deg: float, rot: float) -> float:
+    """True course -> plane heading (rad, [-pi, pi)) with the north rotation at the point."""
+    return (math.pi / 2.0 - (math.radians(course_deg) + rot) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _state(frame: LocalFrame, x: float, y: float, heading: float, alt_m: float, speed_ms: float) -> AircraftState:
+    lat, lon = frame.point_to_geodetic(x, y)
+    return AircraftState(lat, lon, alt_m, _true_course(heading, frame.point_north_rotation(lat, lon)), speed_ms)
 
 
 class FineFlight:
@@ -326,7 +334,8 @@ class FineFlight:
 
     def ufv(self) -> tuple[float, float, float, float]:
         tr = self.truth
-        st = _state(self.frame, tr.ufv_xy[0, 0], tr.ufv_xy[0, 1], tr.ufv_heading[0], 0.0, self.ufv_speed_ms)
+        st = _state(self.frame, float(tr.ufv_xy[0, 0]), float(tr.ufv_xy[0, 1]), float(tr.ufv_heading[0]), 0.0,
+                    self.ufv_speed_ms)
         return st.lat_deg, st.lon_deg, st.course_deg, self.ufv_speed_ms
 
 

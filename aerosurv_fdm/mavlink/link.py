@@ -22,6 +22,7 @@ import hmac  # noqa: E402
 import inspect  # noqa: E402
 import ipaddress  # noqa: E402
 import logging  # noqa: E402
+import operator  # noqa: E402
 import select  # noqa: E402
 import socket  # noqa: E402
 import struct  # noqa: E402
@@ -204,9 +205,21 @@ class _Layout:
         sig = inspect.signature(cls.__init__).parameters
         self.defaults = {f: p.default for f, p in sig.items() if p.default is not inspect.Parameter.empty}
         self.msgid_bytes = struct.pack("<I", cls.id)[:3]
+        # the common case, every field given and none an array or text: one C call each way
+        self.plain = self.scalar and "char" not in cls.fieldtypes
+        self.plain = self.plain and len(self.wire) > 1  # itemgetter of one item gives the item, not a tuple
+        self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
+        self._field_getter = operator.itemgetter(*cls.orders)
+        self._base = dict(_fieldnames=cls.fieldnames, _instance_field=cls.instance_field,
+                          _instance_offset=cls.instance_offset, _type=cls.msgname, _instances=None, _link_id=None)
 
-    def values(self, fields: dict[str, Any]) -> list[Any]:
+    def values(self, fields: dict[str, Any]) -> tuple[Any, ...] | list[Any]:
         """Field values in wire order, arrays flattened; TypeError for unknown or missing fields."""
+        if self.plain and len(fields) == len(self.wire):
+            try:
+                return self._wire_getter(fields)
+            except KeyError:
+                pass  # the general path says which field
         if not fields.keys() <= self.names:
             raise TypeError(f"{self.name}: unknown fields {sorted(fields.keys() - self.names)}")
         out: list[Any] = []
@@ -225,6 +238,12 @@ class _Layout:
         size = self.struct.size
         t = self.struct.unpack(payload[:size] if len(payload) >= size else payload + bytes(size - len(payload)))
         cls = self.cls
+        if self.plain:  # what the generated __init__ would do: the fields, then the base attributes
+            msg = cls.__new__(cls)
+            attrs = msg.__dict__
+            attrs.update(self._base)
+            attrs.update(zip(cls.fieldnames, self._field_getter(t)))
+            return msg
         if self.scalar:
             values = [t[o] for o in cls.orders]
         else:
@@ -238,6 +257,16 @@ class _Layout:
 
 _MISSING = object()
 _LAYOUTS: dict[int, _Layout] = {}
+
+
+def _named_layout(name: str) -> _Layout:
+    lay = _BY_NAME.get(name)
+    if lay is None:
+        lay = _BY_NAME[name] = _layout(message_id(name))
+    return lay
+
+
+_BY_NAME: dict[str, _Layout] = {}
 
 
 def _layout(msgid: int) -> _Layout | None:
@@ -275,7 +304,7 @@ class Codec:
 
     def encode(self, name: str, **fields: Any) -> bytes:
         """One frame of message `name`; raises ValueError for field values the wire cannot carry."""
-        lay = _layout(message_id(name))
+        lay = _named_layout(name)
         try:
             payload = lay.struct.pack(*lay.values(fields))
         except (struct.error, OverflowError) as exc:

@@ -17,6 +17,7 @@ It stays in the picture as a teammate, wherever it flies.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -272,16 +273,19 @@ class Pilot:
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
         """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
-        lat = np.array([*(f.lat_deg for f in fixes), ufv[0]])
-        lon = np.array([*(f.lon_deg for f in fixes), ufv[1]])
-        course = np.array([*(f.course_deg for f in fixes), ufv[2]])
-        x, y = self.frame.to_plane(lat, lon)
-        heading = self.frame.plane_heading(course, lat, lon)
+        frame, n = self.frame, len(fixes)
+        points = [(f.lat_deg, f.lon_deg, f.course_deg) for f in fixes] + [ufv]
+        xy = np.array([frame.point_to_plane(lat, lon) for lat, lon, _ in points])
+        heading = np.array([
+            (math.pi / 2.0 - (math.radians(c) + frame.point_north_rotation(lat, lon)) + math.pi) % (2 * math.pi)
+            - math.pi
+            for lat, lon, c in points
+        ])
         return Truth(
-            searcher_xy=np.stack([x[:-1], y[:-1]], axis=1)[None],
-            searcher_heading=heading[None, :-1],
-            ufv_xy=np.array([[x[-1], y[-1]]]),
-            ufv_heading=heading[-1:],
+            searcher_xy=xy[None, :n],
+            searcher_heading=heading[None, :n],
+            ufv_xy=xy[None, n],
+            ufv_heading=heading[n:],
             dest_xy=np.zeros((1, 2)),
             entry_xy=np.zeros((1, 2)),
             t=np.zeros(1, dtype=np.int64),

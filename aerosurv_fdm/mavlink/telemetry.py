@@ -113,18 +113,18 @@ def gps_raw(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
 def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt_m: float) -> bytes:
     """GLOBAL_POSITION_INT: what the pilot and a ground station's map read (hdg = course over ground)."""
     course = math.radians(st.course_deg)
-    vn, ve = st.groundspeed_ms * math.cos(course), st.groundspeed_ms * math.sin(course)
+    v = st.groundspeed_ms * 100.0
     return codec.encode(
         "GLOBAL_POSITION_INT",
         time_boot_ms=time_ms % 2**32,
-        lat=deg_e7(st.lat_deg),
-        lon=deg_e7(st.lon_deg),
+        lat=int(round(st.lat_deg * 1e7)),
+        lon=int(round(st.lon_deg * 1e7)),
         alt=_mm(st.alt_m),
         relative_alt=_mm(st.alt_m - home_alt_m),
-        vx=_clamp(vn * 100, -32768, 32767),
-        vy=_clamp(ve * 100, -32768, 32767),
-        vz=_clamp(-st.climb_ms * 100, -32768, 32767),
-        hdg=_cdeg(st.course_deg),
+        vx=max(-32768, min(32767, round(v * math.cos(course)))),
+        vy=max(-32768, min(32767, round(v * math.sin(course)))),
+        vz=max(-32768, min(32767, round(-st.climb_ms * 100.0))),
+        hdg=int(round(st.course_deg * 100)) % 36000,
     )
 
 
