@@ -104,6 +104,7 @@ class Fleet:
         self.stats: Counter[str] = Counter()
         self.sim_s = 0.0
         self._expected: tuple[Port, int, str] | None = None
+        self.on_decision: Callable[[Flight], None] | None = None  # at every decision point, and at the end
 
     def add_link(self, name: str, transport: link.Transport) -> Port:
         rates = default_rates(self.cfg)
@@ -386,6 +387,8 @@ class Fleet:
         self.telemetry(self.clock())  # heartbeats first: a new client learns modes before deciding
         if self._expected is not None:
             self._await_client()
+        if self.on_decision is not None:
+            self.on_decision(self.flight)
         while truth.running[0]:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]
@@ -399,6 +402,8 @@ class Fleet:
                 self._await_decisions(before)
             self._fly_leg(self.sim_s)
             truth = self.flight.truth
+            if self.on_decision is not None:
+                self.on_decision(self.flight)
         outcome, steps = int(truth.outcome[0]), int(truth.t[0])
         self.announce(f"episode {index}: {Outcome(outcome).name} after {steps} steps")
         return outcome, steps

@@ -76,17 +76,19 @@ def fly(
     on_episode: Callable[[int, int, int], None] | None = None,
     notify: Callable[[str], None] | None = None,
     on_flight: Callable[[Flight], None] | None = None,
+    on_decision: Callable[[Flight], None] | None = None,
 ) -> dict[str, Any]:
     """Fly `episodes` seeded episodes one after another; a summary with outcomes and counters.
 
     `notify` gets status lines for a person (waiting for the pilot); `on_flight` sees the flight
-    adapter before the first episode (to hook per-sample logging).
+    adapter before the first episode (to hook per-sample logging), `on_decision` every decision point.
     """
     flight = make_flight(mission, backend)
     if on_flight is not None:
         on_flight(flight)
     tlog = TlogWriter(opts.tlog) if opts.tlog else None
     fleet = Fleet(mission, flight, opts.key, tlog, opts.speed)
+    fleet.on_decision = on_decision
     links: list[link.Transport] = []
     pilot = None
     try:
