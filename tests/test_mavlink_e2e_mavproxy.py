@@ -37,10 +37,10 @@ def _start_mavproxy(tmp_path: Path, *args: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
 
 
-def _start_fly(*args: str, stderr: int = subprocess.DEVNULL) -> subprocess.Popen:
-    """`aerosurv fly quickstart --policy random --quiet ARGS...` in its own process."""
+def _start_fly(out: Path, *args: str, stderr: int = subprocess.DEVNULL) -> subprocess.Popen:
+    """`aerosurv fly quickstart --policy random --quiet --out OUT ARGS...` in its own process."""
     return subprocess.Popen([sys.executable, "-m", "aerosurv_fdm.cli", "fly", "quickstart", "--policy", "random",
-                             "--quiet", *args], stdout=subprocess.DEVNULL, stderr=stderr, text=True)
+                             "--quiet", "--out", str(out), *args], stdout=subprocess.DEVNULL, stderr=stderr, text=True)
 
 
 def _free_udp_port(count: int = 1) -> int | tuple[int, ...]:
@@ -103,7 +103,7 @@ def _stop(proc: subprocess.Popen) -> None:
 def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
     gcs_port, out_port = _free_udp_port(2)
     observer = link.open_link(f"udpin:127.0.0.1:{out_port}")
-    fly = _start_fly("--backend", backend, "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--speed", "120",
+    fly = _start_fly(tmp_path / "out", "--backend", backend, "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--speed", "120",
                      "--episodes", "50", "--tlog", str(tmp_path / "fly.tlog"), stderr=subprocess.PIPE)
     mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}",
                                f"--out=udpout:127.0.0.1:{out_port}")

@@ -60,8 +60,9 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
     gcs_port, obs_port = _free_udp_port(2)
     observer = Observer(obs_port)
     flight_log = tmp_path / "fly.tlog"
-    fly = _start_fly("--backend", "jsbsim", "--guidance", "mavlink", "--gcs", f"udpout:127.0.0.1:{gcs_port}",
-                     "--gcs", f"udpout:127.0.0.1:{obs_port}", "--speed", "300", "--episodes", "3",
+    fly = _start_fly(tmp_path / "out", "--backend", "jsbsim", "--guidance", "mavlink",
+                     "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--gcs", f"udpout:127.0.0.1:{obs_port}",
+                     "--speed", "300", "--episodes", "3",
                      "--tlog", str(flight_log), *LONG, stderr=subprocess.PIPE)
     mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}")
     frame = LocalFrame(45.0, 10.0)
@@ -87,14 +88,21 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
             console.send(f"{what} list")
             console.expect(pattern, timeout=20)
 
+        home_lat, home_lon = _home(observer, 2)
+        hx, hy = frame.to_plane(home_lat, home_lon)
+
+        def from_home() -> float:
+            m = observer.log[(2, "GLOBAL_POSITION_INT")][-1]
+            x, y = frame.to_plane(m.lat / 1e7, m.lon / 1e7)
+            return math.hypot(float(x - hx), float(y - hy))
+
+        observer.until("searcher 2 far from home", lambda: from_home() > 30.0)  # not just after a reset
         console.send("vehicle 2")
         console.expect(r"Set vehicle 2")
         console.send("mode RTL")
         console.expect(r"DO_SET_MODE: ACCEPTED")
         observer.until("RTL", lambda: observer.log[(2, "HEARTBEAT")][-1].custom_mode == modes.RTL)
         rtl_at = len(observer.log[(2, "GLOBAL_POSITION_INT")])
-        home_lat, home_lon = _home(observer, 2)
-        hx, hy = frame.to_plane(home_lat, home_lon)
 
         def distances() -> list[tuple[int, float]]:
             out = []

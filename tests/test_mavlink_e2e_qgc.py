@@ -95,10 +95,10 @@ class Qgc:
         return got
 
 
-def test_qgc_initial_connect_completes_with_every_answer():
+def test_qgc_initial_connect_completes_with_every_answer(tmp_path):
     port = _free_udp_port()
     qgc = Qgc(port)
-    fly = _start_fly("--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
+    fly = _start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
                      "--episodes", "50", stderr=subprocess.PIPE)
     try:
         vehicles = set()

@@ -15,7 +15,7 @@ def _run(
     tmp_path: Path, key: Path, passphrase: str | None
 ) -> tuple[Console, subprocess.Popen, subprocess.Popen]:
     port = _free_udp_port()
-    fly = _start_fly("--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
+    fly = _start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
                      "--episodes", "50", "--signing-key", str(key))
     keyed = [f"--cmd=signing key {passphrase}"] if passphrase else []
     mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}", *keyed)

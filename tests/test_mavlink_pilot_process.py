@@ -45,6 +45,8 @@ def test_external_signed_pilot_matches_direct(tmp_path):
             str(EPISODES),
             "--json",
             "--quiet",
+            "--out",
+            str(tmp_path / "out"),
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -168,7 +168,6 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
     from aerosurv_fdm.world.kinematic import KinematicWorld
 
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
-    out.mkdir(parents=True, exist_ok=True)
     draws = draw_episodes(rng(seed, "episodes"), args.episodes)
     recorder = FlightRecorder(args.backend, mission.jsbsim.altitude_m, mission.searchers.speed_kmh / 3.6)
     files: list[list[str]] = []
@@ -177,6 +176,7 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
         episode = draws.take(slice(e, e + 1))
         kin = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episode, seed,
                        record=1).trajectories[0]
+        out.mkdir(parents=True, exist_ok=True)  # at the first episode flown: a run that fails to start leaves nothing
         written = [out / f"episode{e:03d}-searcher{i + 1}.csv" for i in range(len(recorder.rows))]
         for path, rows in zip(written, recorder.rows):
             plain.write_csv(path, rows)
