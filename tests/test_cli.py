@@ -286,7 +286,7 @@ def test_replay_draws_one_panel_per_episode(tmp_path, capsys):
 
     log = tmp_path / "flight.tlog"
     assert main(["fly", "smoke", "--policy", "pursuit", "--episodes", "2", "--guidance", "mavlink",
-                 "--backend", "kinematic", "--tlog", str(log), "--json", "--quiet"]) == 0
+                 "--backend", "kinematic", "--tlog", str(log), "--json", "--quiet", "--out", str(tmp_path)]) == 0
     outcomes = _json_tail(capsys.readouterr().out)["outcomes"]
     assert main(["replay", str(log), "--mission", "smoke"]) == 0
     assert "2 episodes" in capsys.readouterr().out and log.with_suffix(".png").is_file()

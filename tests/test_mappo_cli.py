@@ -65,11 +65,11 @@ def test_fly_in_jsbsim_writes_logs(run, tmp_path, capsys):
     assert (out / "episode000-jsbsim-vs-kinematic.png").exists()
 
 
-def test_fly_over_mavlink_matches_direct_guidance(run, capsys):
+def test_fly_over_mavlink_matches_direct_guidance(run, tmp_path, capsys):
     outcomes = []
     for guidance in ("direct", "mavlink"):
         assert main(["fly", "paper-cond2", "--policy", str(run), "--backend", "kinematic", "--guidance", guidance,
-                     "--episodes", "4", "--json", "--quiet"]) == 0
+                     "--episodes", "4", "--json", "--quiet", "--out", str(tmp_path / guidance)]) == 0
         outcomes.append(_json_tail(capsys.readouterr().out)["outcomes"])
     assert outcomes[0] == outcomes[1] and len(outcomes[0]) == 4
 

@@ -409,10 +409,16 @@ class Fleet:
         return outcome, steps
 
     def finish(self) -> None:
-        """Tell every client the run is over (three times: UDP may drop one)."""
+        """Tell every client the run is over (three times: UDP may drop one).
+
+        No telemetry after the last episode: positions stamped at its final decision time would look to a
+        pilot like one more decision point.
+        """
         for _ in range(3):
             self.announce(RUN_COMPLETE, everyone=False)
-            self.idle(0.0)
+            for peer in self.peers:
+                peer()
+            self.service(0.0)
 
     def counters(self) -> dict[str, int]:
         """Every error and event counter of the fleet, its links and its vehicles."""
