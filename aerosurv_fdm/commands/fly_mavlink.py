@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aerosurv_fdm.commands.common import RUNS_DIR
+from aerosurv_fdm.commands.common import RUNS_DIR, plural
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.mavlink.flight import Flight
 from aerosurv_fdm.mavlink.session import FlyOptions, fly
@@ -193,10 +193,12 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
                   on_flight=recorder.attach, on_decision=recorder.decision)
     summary["files"] = files
     summary.pop("final_searcher_xy_km")
+    sent = ", ".join(f"{name} {n:,} B" for name, n in summary["bytes_by_link"].items()) or "none"
+    events = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary["counters"].items()) or "none"
     text = (
-        f"{opts.guidance} guidance, {args.backend} world, {args.episodes} episodes "
-        f"in {summary['wall_s']:.2f} s: "
-        f"success {100 * summary['success_rate']:.1f} %; bytes sent per link {summary['bytes_by_link']}; "
-        f"counters {summary['counters']}; CSV logs and pictures in {out}"
+        f"{opts.guidance} guidance, {args.backend} world, {plural(args.episodes, 'episode')} "
+        f"in {summary['wall_s']:.2f} s: success {100 * summary['success_rate']:.1f} %\n"
+        f"sent per link: {sent}; refused or unusual MAVLink events (see --verbose): {events}\n"
+        f"CSV logs and pictures in {out}"
     )
     return summary, text
