@@ -104,6 +104,7 @@ class Fleet:
         self.stats: Counter[str] = Counter()
         self.sim_s = 0.0
         self._expected: tuple[Port, int, str] | None = None
+        self.on_decision: Callable[[Flight], None] | None = None  # at every decision point, and at the end
 
     def add_link(self, name: str, transport: link.Transport) -> Port:
         rates = default_rates(self.cfg)
@@ -226,16 +227,20 @@ class Fleet:
                 messages = port.parser.feed(datagram)
                 if messages and peer is not None:
                     port.transport.add_peer(peer)  # only a sender of valid frames gets telemetry
+                replies: list[bytes] = []
+                news: list[bytes] = []
                 for msg in messages:
                     if self.tlog is not None:
                         self.tlog.write(link.frame_bytes(msg))
                     try:
-                        self._dispatch(port, msg)
+                        self._dispatch(port, msg, replies, news)
                     except Exception:  # noqa: BLE001 - one bad message must never stop the fleet
                         link.count(self.stats, "handler_exception")
                         log.exception(
                             "fleet: message %s from %s crashed its handler", msg.get_type(), port.name
                         )
+                self._send(replies, [port])  # the answers to one datagram in one datagram
+                self._send(news)
 
     @staticmethod
     def _receive(transport: link.Transport) -> list[tuple[bytes, tuple[str, int] | None]]:
@@ -243,7 +248,8 @@ class Fleet:
             return transport.recv_from(0.0)
         return [(d, None) for d in transport.recv(0.0)]
 
-    def _dispatch(self, port: Port, msg: link.Message) -> None:
+    def _dispatch(self, port: Port, msg: link.Message, replies: list[bytes], news: list[bytes]) -> None:
+        """Route one message to its vehicle: its answers into `replies` (this link), news for every link."""
         if msg.get_type() == "HEARTBEAT":
             port.heard.add((msg.get_srcSystem(), msg.get_srcComponent()))
             return
@@ -253,11 +259,11 @@ class Fleet:
             link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
         reply = vehicle.handle(msg, self.clock(), port.streams)
-        self._send(reply.frames, [port])
-        self._send(reply.broadcast)
+        replies += reply.frames
+        news += reply.broadcast
         if reply.wanted:
             made: dict = {}
-            self._send([self._streamed(vehicle.sysid, name, made) for name in reply.wanted], [port])
+            replies += [self._streamed(vehicle.sysid, name, made) for name in reply.wanted]
         i = self._index.get(vehicle.sysid)
         if i is None:
             return
@@ -381,6 +387,8 @@ class Fleet:
         self.telemetry(self.clock())  # heartbeats first: a new client learns modes before deciding
         if self._expected is not None:
             self._await_client()
+        if self.on_decision is not None:
+            self.on_decision(self.flight)
         while truth.running[0]:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]
@@ -394,15 +402,23 @@ class Fleet:
                 self._await_decisions(before)
             self._fly_leg(self.sim_s)
             truth = self.flight.truth
+            if self.on_decision is not None:
+                self.on_decision(self.flight)
         outcome, steps = int(truth.outcome[0]), int(truth.t[0])
         self.announce(f"episode {index}: {Outcome(outcome).name} after {steps} steps")
         return outcome, steps
 
     def finish(self) -> None:
-        """Tell every client the run is over (three times: UDP may drop one)."""
+        """Tell every client the run is over (three times: UDP may drop one).
+
+        No telemetry after the last episode: positions stamped at its final decision time would look to a
+        pilot like one more decision point.
+        """
         for _ in range(3):
             self.announce(RUN_COMPLETE, everyone=False)
-            self.idle(0.0)
+            for peer in self.peers:
+                peer()
+            self.service(0.0)
 
     def counters(self) -> dict[str, int]:
         """Every error and event counter of the fleet, its links and its vehicles."""
