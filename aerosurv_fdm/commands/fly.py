@@ -59,7 +59,8 @@ def write_csv(path: Path, rows: list[dict]) -> None:
             w.writerow([f"{r[k]:.7f}" if k in ("lat_deg", "lon_deg") else f"{r[k]:.3f}" for k in CSV_FIELDS])
 
 
-def draw(path: Path, kin: Trajectory, rows: list[list[dict]], jsb: Trajectory, detect_km: float) -> None:
+def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | list[np.ndarray], outcome: int,
+         detect_km: float) -> None:
     """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision)."""
     import matplotlib
 
@@ -80,9 +81,9 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], jsb: Trajectory, d
         ax.add_patch(plt.Circle(tuple(xy[-1]), detect_km, fill=False, color=c, ls=":", lw=0.8))
     ax.plot(kin.ufv_xy[:, 0], kin.ufv_xy[:, 1], "--^", color="tab:red", ms=3, lw=1.0, alpha=0.6,
             label="UFV kinematic")
-    u = jsb.ufv_xy
+    u = np.asarray(ufv)
     ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.set_title(f"JSBSim: {outcome_name(jsb.outcome)} after {len(u) - 1} steps; kinematic: "
+    ax.set_title(f"JSBSim: {outcome_name(outcome)} after {len(u) - 1} steps; kinematic: "
                  f"{outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
     ax.legend(loc="upper right", fontsize=6)
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -100,7 +101,8 @@ def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km
         files.append(out / f"episode{e:03d}-searcher{i + 1}.csv")
         write_csv(files[-1], track)
     files.append(out / f"episode{e:03d}-jsbsim-vs-kinematic.png")
-    draw(files[-1], kin, rows, jsb.trajectories[0], detect_km)
+    flown = jsb.trajectories[0]
+    draw(files[-1], kin, rows, flown.ufv_xy, flown.outcome, detect_km)
     return files
 
 
