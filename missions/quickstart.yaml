@@ -13,4 +13,5 @@ learner:
 state:
   condition: 2
 training:
+  learner: mappo  # wins here (docs/mappo.md); PSw/EV with --learner psev uses training.episodes and learner:
   episodes: 20000

@@ -130,3 +130,20 @@ def test_kill_and_resume_gives_identical_metrics(tmp_path):
     states = np.random.default_rng(1).random((50, 3, 7))
     again = load_policy(out, reference.mission)
     assert np.array_equal(again.probabilities(states), reference.policy().probabilities(states))
+
+
+def test_ctrl_c_ends_training_resumably(tmp_path):
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "aerosurv_fdm.cli", "train", "paper-cond2", "--learner", "mappo", "--episodes",
+           "1000000", "--out", str(out), "--quiet", *[a for o in TINY for a in ("--set", o)]]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while _done(out) == 0 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "resume with: aerosurv train" in err and err.count("\n") == 1
+    done = _done(out)
+    assert 0 < done < 1_000_000 and done % 128 == 0

@@ -29,6 +29,7 @@ import torch
 from torch import nn
 
 from aerosurv_fdm import mission as mission_io
+from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import curriculum, mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
@@ -326,19 +327,21 @@ class MappoTrainer:
             entropy_coef = cfg.entropy_start + (cfg.entropy_final - cfg.entropy_start) * frac
             for group in self.optimiser.param_groups:
                 group["lr"] = lr
-            batch = rollout(worlds[chunk.radius_km], episodes, self.nets, self.mission, self.mission.seed,
-                            self.device)
-            stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
+            with deferred_interrupt():  # a Ctrl-C ends the run after this iteration's checkpoint, never inside numba
+                batch = rollout(worlds[chunk.radius_km], episodes, self.nets, self.mission, self.mission.seed,
+                                self.device)
+                stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
+                rates = {f"{o.name.lower()}_rate": float(np.mean(batch.outcomes == o)) for o in OUTCOMES}
+                rows.append({"block": len(rows) + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
+                             "radius_km": chunk.radius_km, "episodes": len(batch.outcomes), **rates,
+                             "mean_steps": float(batch.steps.mean()), **stats, "lr": lr,
+                             "entropy_coef": entropy_coef, "wall_s": round(time.perf_counter() - t0, 4)})
+                mappo_checkpoint.save(ckpt, {"nets": self.nets.state_dict(),
+                                             "optimiser": self.optimiser.state_dict()},
+                                      self._meta(chunk.stop, total, gen_ep, gen_mb, rows))
+                write_metrics(self.run_dir / "metrics.csv", rows)
             trained += len(batch.outcomes)
             steps += int(batch.steps.sum())
-            rates = {f"{o.name.lower()}_rate": float(np.mean(batch.outcomes == o)) for o in OUTCOMES}
-            rows.append({"block": len(rows) + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
-                         "radius_km": chunk.radius_km, "episodes": len(batch.outcomes), **rates,
-                         "mean_steps": float(batch.steps.mean()), **stats, "lr": lr,
-                         "entropy_coef": entropy_coef, "wall_s": round(time.perf_counter() - t0, 4)})
-            mappo_checkpoint.save(ckpt, {"nets": self.nets.state_dict(), "optimiser": self.optimiser.state_dict()},
-                                  self._meta(chunk.stop, total, gen_ep, gen_mb, rows))
-            write_metrics(self.run_dir / "metrics.csv", rows)
             if self.progress is not None:
                 self.progress(chunk.stop, total, rows[-1]["success_rate"])
         return trained, steps

@@ -30,11 +30,11 @@ def is_mappo(path: Path) -> bool:
 class MappoConfig:
     """Budget, network size, PPO constants, reward shaping."""
 
-    episodes: int = param(1_000_000, lo=1, doc="training episodes in total (training.episodes is PSw/EV's)")
+    episodes: int = param(200_000, lo=1, doc="training episodes in total (training.episodes is PSw/EV's)")
     envs: int = param(4096, lo=8, hi=1_000_000, doc="episodes run side by side per rollout = per PPO iteration")
     hidden: int = param(64, lo=8, hi=1024, doc="width of the two hidden layers of the actor and the critic")
     embed: int = param(32, lo=4, hi=512, doc="width of the pooled teammate embedding (mean and max)")
-    lr: float = param(5e-4, lo=0.0, lo_open=True, hi=1.0, doc="Adam step size at the start")
+    lr: float = param(1e-3, lo=0.0, lo_open=True, hi=1.0, doc="Adam step size at the start")
     lr_final: float = param(0.0, lo=0.0, hi=1.0, doc="step size at the end (linear in episodes)")
     gamma: float = param(0.99, lo=0.0, hi=1.0, doc="discount per decision step")
     gae_lambda: float = param(0.95, lo=0.0, hi=1.0, doc="GAE lambda")
