@@ -101,16 +101,22 @@ def code_fingerprint() -> str:
 
 @dataclass
 class Placement:
-    """Where the tasks of a run went: for the summary, and to check that a cluster was really used."""
+    """Where the tasks of a run went and how long each took inside its worker: for the summary, to check
+    that a cluster was really used, and for the benchmark (a worker's first task also loads the code)."""
 
     tasks: int = 0
-    nodes: set[str] = field(default_factory=set)
-    processes: set[tuple[str, int]] = field(default_factory=set)
-    busy_s: float = 0.0  # task time measured inside the workers
+    task_s: dict[tuple[str, int], list[float]] = field(default_factory=dict)  # (node, pid) -> seconds per task
+
+    def add(self, node: str, pid: int, seconds: float) -> None:
+        self.task_s.setdefault((node, pid), []).append(seconds)
+
+    @property
+    def busy_s(self) -> float:
+        return sum(map(sum, self.task_s.values()))
 
     def summary(self) -> dict[str, Any]:
-        return {"tasks": self.tasks, "nodes": len(self.nodes), "worker_processes": len(self.processes),
-                "worker_busy_s": round(self.busy_s, 3)}
+        return {"tasks": self.tasks, "nodes": len({node for node, _ in self.task_s}),
+                "worker_processes": len(self.task_s), "worker_busy_s": round(self.busy_s, 3)}
 
 
 def run_task(task: Task, item: Any, fingerprint: str) -> tuple[Any, str, int, float]:
@@ -217,9 +223,7 @@ class Runner:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise ClusterError(f"Ray could not run {what}, not in {MAX_RETRIES + 1} attempts: {first}") from exc
         self.placement.tasks += 1
-        self.placement.nodes.add(node)
-        self.placement.processes.add((node, pid))
-        self.placement.busy_s += busy
+        self.placement.add(node, pid, busy)
         return result
 
 

@@ -23,7 +23,10 @@ from aerosurv_fdm import evaluate, mission, parallel
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
+from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.jsbsim.errors import FlightError
+from aerosurv_fdm.world.kinematic import KinematicWorld
 
 SERIAL, TWO = parallel.Workers(1), parallel.Workers(2)
 SHORT_JSBSIM = ("failures.t_max=2",)  # two decision steps per JSBSim episode keep these tests quick
@@ -194,6 +197,44 @@ def test_sweep_with_two_workers_gives_the_serial_table(ray_session, capsys, tmp_
     assert main([*base, "--out", str(tmp_path / "two"), "--workers", "2"]) == 0
     two = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert one["points"] == two["points"] and len(one["points"]) == 2
+
+
+class FailingWorld:
+    """A kinematic world in which one episode's aircraft fails at its second step (or at reset), as a JSBSim
+    searcher that stalls or cannot be trimmed does."""
+
+    def __init__(self, m: mission.Mission, bad: int, at_reset: bool = False) -> None:
+        self.world, self.bad, self.at_reset = KinematicWorld(m), bad, at_reset
+
+    def reset(self, episodes):
+        self.index = episodes.index
+        if self.at_reset and self.bad in self.index:
+            raise FlightError("failed to trim", "searcher 1", 0.0, {"alt_m": 4000.0})
+        self.truth = self.world.reset(episodes)
+        return self.truth
+
+    def step(self, actions):
+        if self.bad in self.index and self.truth.t.max() >= 1:
+            raise FlightError("stalled", "searcher 0", 360.0, {"alt_m": 12.0})
+        self.truth = self.world.step(actions)
+        return self.truth
+
+
+@pytest.mark.parametrize("at_reset", [False, True])
+def test_a_flight_error_is_counted_for_its_episode_and_the_others_go_on(at_reset):
+    m = mission.load("smoke", ("failures.t_max=5",))
+    policy, episodes = make_policy("random", m), draw_episodes(rng(2, "episodes"), 6)
+    clean = evaluate.evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), episodes, 2, batch=1)
+    failed = evaluate.evaluate(lambda: FailingWorld(m, 3, at_reset), policy, Sentinel.for_mission(m), episodes, 2,
+                               batch=1)
+    assert clean.outcomes[3] != evaluate.FLIGHT_ERROR and clean.steps[3] >= 2  # it would have flown on
+    others = np.arange(6) != 3
+    np.testing.assert_array_equal(failed.outcomes[others], clean.outcomes[others])
+    np.testing.assert_array_equal(failed.steps[others], clean.steps[others])
+    assert failed.outcomes[3] == evaluate.FLIGHT_ERROR and failed.steps[3] == (0 if at_reset else 1)
+    assert list(failed.errors) == [3] and ("trim" if at_reset else "stalled") in failed.errors[3]
+    assert failed.rates()["flight_error_rate"] == pytest.approx(1 / 6)
+    assert sum(failed.rates().values()) == pytest.approx(1.0)
 
 
 def one_line_error(capsys) -> str:

@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm import sweep
 from aerosurv_fdm.commands.common import RUNS_DIR, add_mission_argument, emit, positive_int, resume_command
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import Interrupted
@@ -44,6 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    from aerosurv_fdm import sweep  # the learners and the evaluation only when a sweep runs
+
     if args.eval_episodes < 0:
         raise sweep.SweepError(f"--eval-episodes must be 0 or more, got {args.eval_episodes}")
     workers = workers_of(args)
