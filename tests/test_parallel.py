@@ -142,6 +142,28 @@ def test_fly_with_two_workers_writes_the_serial_files(ray_session, capsys, tmp_p
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes()
 
 
+def test_plain_fly_reports_each_episode_as_it_lands(capsys, tmp_path):
+    assert main(["fly", "smoke", "--policy", "pursuit", "--episodes", "2", "--set", "failures.t_max=1",
+                 "--out", str(tmp_path)]) == 0
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("episode ")]
+    assert [line.split(":")[0] for line in lines] == ["episode 1/2", "episode 2/2"]
+
+
+def test_compare_backends_with_two_workers_records_the_serial_flights(ray_session, tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "tools"))
+    import compare_backends
+
+    base = ["smoke", "--policy", "random", "--episodes", "4", "--seed", "6", "--set", "failures.t_max=2"]
+    records = []
+    for workers in ("1", "2"):
+        assert compare_backends.main([*base, "--out", str(tmp_path / workers), "--workers", workers]) == 0
+        records.append(json.loads(next((tmp_path / workers).glob("*.json")).read_text()))
+    one, two = records
+    assert one["outcomes"] == two["outcomes"] and one["deviation_km"] == two["deviation_km"]
+    assert sum(len(v) for v in one["deviation_km"]["instant"].values()) > 0
+    assert two["speed"]["ray"]["tasks"] == 4 and "ray" not in one["speed"]
+
+
 def _busy_workers() -> list[int]:
     """Ray workers of this test process's Ray instance that are running a task right now."""
     mine = descendants({os.getpid()})

@@ -48,6 +48,16 @@ def test_a_bad_grid_field_is_a_one_line_error_before_anything_runs(tmp_path, cap
     assert not any(tmp_path.iterdir())
 
 
+def test_a_mappo_sweep_trains_and_evaluates_each_seed(tmp_path, capsys):
+    assert main(["sweep", "smoke", "--seeds", "1-2", "--learner", "mappo", "--episodes", "200", "--eval-episodes",
+                 "100", "--json", "--quiet", "--out", str(tmp_path)]) == 0
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert report["learner"] == "mappo" and [r["learner"] for r in report["runs"]] == ["mappo", "mappo"]
+    point = report["points"][0]
+    assert point["seeds"] == [1, 2] and set(point["evaluation"]) == set(sweep.OUTCOMES)
+    assert (tmp_path / "sweep.csv").exists() and (tmp_path / "learning_curves.png").stat().st_size > 0
+
+
 def _table(stdout: str) -> list:
     return json.loads(stdout.strip().splitlines()[-1])["points"]
 
