@@ -101,6 +101,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         console.expect(r"Set vehicle 2")
         console.send("mode RTL")
         console.expect(r"DO_SET_MODE: ACCEPTED")
+        console.expect(r"\bRTL>", timeout=10)  # MAVProxy names the mode (its prompt)
         observer.until("RTL", lambda: observer.log[(2, "HEARTBEAT")][-1].custom_mode == modes.RTL)
         rtl_at = len(observer.log[(2, "GLOBAL_POSITION_INT")])
 
@@ -127,6 +128,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
 
         console.send("mode AUTO")
         console.expect(r"DO_SET_MODE: ACCEPTED")
+        console.expect(r"\bAUTO>", timeout=10)
         observer.until("the pilot taking searcher 2 back (GUIDED after AUTO)", lambda: [
             m.custom_mode for m in observer.log[(2, "HEARTBEAT")]][-1:] == [modes.GUIDED], timeout=60)
 
