@@ -77,7 +77,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         console.send("vehicle 1")
         console.expect(r"Set vehicle 1")
         console.send("param fetch")
-        console.expect(r"Received (\d+) parameters", timeout=30)
+        assert console.expect(r"Received (\d+) parameters", timeout=30).group(1) == "8"  # the whole table
         console.send("param show ROLL_LIMIT_DEG")
         console.expect(r"ROLL_LIMIT_DEG\s+30(\.0)?\b")
         console.send("param set ROLL_LIMIT_DEG 20")

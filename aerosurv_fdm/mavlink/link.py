@@ -210,6 +210,8 @@ class _Layout:
         self.plain = self.plain and len(self.wire) > 1  # itemgetter of one item gives the item, not a tuple
         self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
         self._field_getter = operator.itemgetter(*cls.orders)
+        # per field in __init__ order: where its value starts in the unpacked tuple, and how many items it has
+        self._slices = [(sum(cls.lengths[:o]), cls.lengths[o]) for o in cls.orders]
         self._base = dict(_fieldnames=cls.fieldnames, _instance_field=cls.instance_field,
                           _instance_offset=cls.instance_offset, _type=cls.msgname, _instances=None, _link_id=None)
 
@@ -244,14 +246,7 @@ class _Layout:
             attrs.update(self._base)
             attrs.update(zip(cls.fieldnames, self._field_getter(t)))
             return msg
-        if self.scalar:
-            values = [t[o] for o in cls.orders]
-        else:
-            values, lengths = [], cls.lengths
-            for o in cls.orders:
-                tip = sum(lengths[:o])
-                n = lengths[o]
-                values.append(t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]))
+        values = [t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]) for tip, n in self._slices]
         return cls(*[v.rstrip(b"\0") if isinstance(v, bytes) else v for v in values])
 
 
