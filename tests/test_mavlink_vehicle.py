@@ -101,6 +101,8 @@ def test_reposition_switches_to_guided_with_the_flag_only():
         (link.CMD_DO_REPOSITION, link.RESULT_ACCEPTED),
     ]
     assert v.mode == MODE_GUIDED and v.guidance.point == (45.3, 10.1)
+    huge = command_int(codec, v.sysid, link.CMD_DO_REPOSITION, -1, 1, 1e9, **point)
+    assert _results(_exchange(fleet, gcs, huge)) == [(link.CMD_DO_REPOSITION, link.RESULT_DENIED)]
 
 
 def test_connect_requests_are_answered_and_unknown_commands_unsupported():

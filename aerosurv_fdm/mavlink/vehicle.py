@@ -23,6 +23,7 @@ from aerosurv_fdm.mavlink.streams import Streams
 from aerosurv_fdm.mavlink.telemetry import AircraftState
 
 HEADING_TYPE_COURSE, HEADING_TYPE_HEADING = 0, 1
+MAX_ORBIT_M = 32767.0  # the largest WP_LOITER_RAD; a go-to's own radius may not exceed it either
 COMPID_AUTOPILOT = 1
 STREAMED_ON_REQUEST = frozenset({"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS"})
 MISSION_RESULT = {  # MAV_RESULT of a refused guided go-to -> MAV_MISSION_RESULT
@@ -258,6 +259,8 @@ class VehicleEndpoint:
         """Fly to a point and orbit it (radius param3 if given, else WP_LOITER_RAD; negative: counter-clockwise)."""
         if not valid_latlon(lat, lon):
             return Verdict(link.RESULT_DENIED, f"no such position ({lat:g}, {lon:g})")
+        if _finite(radius_m) and abs(radius_m) > MAX_ORBIT_M:
+            return Verdict(link.RESULT_DENIED, f"orbit radius {radius_m:g} m: at most {MAX_ORBIT_M:g} m")
         radius = float(radius_m) if _finite(radius_m) and abs(radius_m) >= 1.0 else None
         target = Guidance("point", point=(float(lat), float(lon)), radius_m=radius)
         return self.control.guide(target, src, switch_mode=bool(change_mode))
