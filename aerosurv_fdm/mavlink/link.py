@@ -456,29 +456,27 @@ class Parser:
 
     def feed(self, datagram: bytes) -> list[Message]:
         """Good messages in one datagram (zero or more frames)."""
-        decoded, i = [], 0
+        good, i = [], 0
         while i < len(datagram):
             msg, used = self._fast(datagram, i)
             if not used:
                 break
             i += used
             if msg is not None:
-                decoded.append(msg)
-        if i < len(datagram):
-            decoded += self._robust(datagram[i:])
-        good = []
-        for msg in decoded:
-            kind = msg.get_type()
-            if kind == "BAD_DATA":
-                count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
-            elif kind.startswith("UNKNOWN"):
-                count(self.stats, "unknown_id", kind)
-            elif msg.get_msgId() in self._ignore:
-                continue
-            else:
-                if self.signing and getattr(msg, "_signed", False) is False:
-                    count(self.stats, "unsigned_accepted", kind)
+                if self.signing and not msg._signed:
+                    count(self.stats, "unsigned_accepted", msg.get_type())
                 good.append(msg)
+        if i < len(datagram):
+            for msg in self._robust(datagram[i:]):
+                kind = msg.get_type()
+                if kind == "BAD_DATA":
+                    count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
+                elif kind.startswith("UNKNOWN"):
+                    count(self.stats, "unknown_id", kind)
+                elif msg.get_msgId() not in self._ignore:
+                    if self.signing and getattr(msg, "_signed", False) is False:
+                        count(self.stats, "unsigned_accepted", kind)
+                    good.append(msg)
         return good
 
     def _robust(self, data: bytes) -> list[Message]:
