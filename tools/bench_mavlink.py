@@ -9,9 +9,9 @@ two modes interleaved `--repeat` times; the ratio is the best MAVLink time / the
 this one run, in wall time and in CPU time of the process (CPU time is the steadier figure on a shared
 machine). Two wirings: `bare` (nothing attached: direct guidance then encodes no telemetry at all) and
 `same_outputs` (both modes write a tlog, so both present the same telemetry; the difference is the
-guidance path alone). Rates: a real UDP ground-station link at --speed 120 for `--window` seconds of
-wall time, counted per (vehicle, message) at the receiving socket, with the bytes. Equivalence: per
-baseline, seeded episodes whose outcome or length differ between the two modes.
+guidance path alone); JSBSim: bare, best of 3. Rates: a real UDP ground-station link at --speed 120
+for `--window` seconds of wall time, counted per (vehicle, message) at the receiving socket, with the
+bytes. Equivalence: per baseline, seeded episodes whose outcome or length differ between the two modes.
 """
 
 from __future__ import annotations
@@ -32,10 +32,14 @@ from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.mavlink.streams import default_rates
 from aerosurv_fdm.policies.resolve import make_policy
 
+WIRINGS = {"bare": None, "same_outputs": Path(os.devnull)}
 
-def overhead(mission: mission_mod.Mission, backend: str, episodes: int, repeat: int, policy: str) -> dict:
+
+def overhead(mission: mission_mod.Mission, backend: str, episodes: int, repeat: int, policy: str,
+             wirings: tuple[str, ...] = tuple(WIRINGS)) -> dict:
     out: dict = {"backend": backend, "episodes": episodes, "policy": policy, "repeat": repeat}
-    for wiring, tlog in (("bare", None), ("same_outputs", Path(os.devnull))):
+    for wiring in wirings:
+        tlog = WIRINGS[wiring]
         for guidance in ("direct", "mavlink"):  # warm-up
             fly(mission, make_policy(policy, mission), FlyOptions(guidance=guidance), 1, seed=99, backend=backend)
         wall: dict[str, list[float]] = {"direct": [], "mavlink": []}
@@ -168,7 +172,7 @@ def main() -> None:
     out = {"load_average": os.getloadavg(), "kinematic": overhead(mission, "kinematic", args.episodes, args.repeat,
                                                                    args.policy)}
     if args.jsbsim_episodes:
-        out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes, 1, args.policy)
+        out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes, 3, args.policy, ("bare",))
     if args.equivalence:
         out["equivalence"] = equivalence(mission, args.equivalence)
     if args.window:
