@@ -131,6 +131,9 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         console.expect(r"\bAUTO>", timeout=10)
         observer.until("the pilot taking searcher 2 back (GUIDED after AUTO)", lambda: [
             m.custom_mode for m in observer.log[(2, "HEARTBEAT")]][-1:] == [modes.GUIDED], timeout=60)
+        back_ms = observer.log[(2, "GLOBAL_POSITION_INT")][-1].time_boot_ms  # the fleet waits at a decision
+        observer.until("a decision step flown after it", lambda: observer.log[(2, "GLOBAL_POSITION_INT")][
+            -1].time_boot_ms > back_ms + 360_000)  # point for the pilot's course: it was in by then
 
         def banks() -> list[float]:
             return [abs(math.degrees(m.roll)) for m in observer.log[(1, "ATTITUDE")]

@@ -60,8 +60,8 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | list[np.ndarray], outcome: int,
-         detect_km: float) -> None:
-    """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision)."""
+         detect_km: float, flown: str = "JSBSim") -> None:
+    """The flown tracks (solid: JSBSim per sample, or `flown`) over the kinematic tracks (dashed, per decision)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -77,13 +77,13 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | 
         ax.plot(k[:, 0], k[:, 1], "--o", color=c, ms=3, lw=1.0, alpha=0.6,
                 label=f"searcher {i + 1} kinematic")
         xy = np.array([(s["x_km"], s["y_km"]) for s in track])
-        ax.plot(xy[:, 0], xy[:, 1], "-", color=c, lw=1.6, label=f"searcher {i + 1} JSBSim")
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=c, lw=1.6, label=f"searcher {i + 1} {flown}")
         ax.add_patch(plt.Circle(tuple(xy[-1]), detect_km, fill=False, color=c, ls=":", lw=0.8))
     ax.plot(kin.ufv_xy[:, 0], kin.ufv_xy[:, 1], "--^", color="tab:red", ms=3, lw=1.0, alpha=0.6,
             label="UFV kinematic")
     u = np.asarray(ufv)
-    ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.set_title(f"JSBSim: {outcome_name(outcome)} after {len(u) - 1} steps; kinematic: "
+    ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label=f"UFV ({flown} episode)")
+    ax.set_title(f"{flown}: {outcome_name(outcome)} after {len(u) - 1} steps; kinematic: "
                  f"{outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
     ax.legend(loc="upper right", fontsize=6)
     fig.savefig(path, dpi=110, bbox_inches="tight")
