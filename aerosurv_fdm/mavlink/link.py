@@ -210,6 +210,8 @@ class _Layout:
         self.plain = self.plain and len(self.wire) > 1  # itemgetter of one item gives the item, not a tuple
         self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
         self._field_getter = operator.itemgetter(*cls.orders)
+        # per field in __init__ order: where its value starts in the unpacked tuple, and how many items it has
+        self._slices = [(sum(cls.lengths[:o]), cls.lengths[o]) for o in cls.orders]
         self._base = dict(_fieldnames=cls.fieldnames, _instance_field=cls.instance_field,
                           _instance_offset=cls.instance_offset, _type=cls.msgname, _instances=None, _link_id=None)
 
@@ -244,14 +246,7 @@ class _Layout:
             attrs.update(self._base)
             attrs.update(zip(cls.fieldnames, self._field_getter(t)))
             return msg
-        if self.scalar:
-            values = [t[o] for o in cls.orders]
-        else:
-            values, lengths = [], cls.lengths
-            for o in cls.orders:
-                tip = sum(lengths[:o])
-                n = lengths[o]
-                values.append(t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]))
+        values = [t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]) for tip, n in self._slices]
         return cls(*[v.rstrip(b"\0") if isinstance(v, bytes) else v for v in values])
 
 
@@ -461,29 +456,27 @@ class Parser:
 
     def feed(self, datagram: bytes) -> list[Message]:
         """Good messages in one datagram (zero or more frames)."""
-        decoded, i = [], 0
+        good, i = [], 0
         while i < len(datagram):
             msg, used = self._fast(datagram, i)
             if not used:
                 break
             i += used
             if msg is not None:
-                decoded.append(msg)
-        if i < len(datagram):
-            decoded += self._robust(datagram[i:])
-        good = []
-        for msg in decoded:
-            kind = msg.get_type()
-            if kind == "BAD_DATA":
-                count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
-            elif kind.startswith("UNKNOWN"):
-                count(self.stats, "unknown_id", kind)
-            elif msg.get_msgId() in self._ignore:
-                continue
-            else:
-                if self.signing and getattr(msg, "_signed", False) is False:
-                    count(self.stats, "unsigned_accepted", kind)
+                if self.signing and not msg._signed:
+                    count(self.stats, "unsigned_accepted", msg.get_type())
                 good.append(msg)
+        if i < len(datagram):
+            for msg in self._robust(datagram[i:]):
+                kind = msg.get_type()
+                if kind == "BAD_DATA":
+                    count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
+                elif kind.startswith("UNKNOWN"):
+                    count(self.stats, "unknown_id", kind)
+                elif msg.get_msgId() not in self._ignore:
+                    if self.signing and getattr(msg, "_signed", False) is False:
+                        count(self.stats, "unsigned_accepted", kind)
+                    good.append(msg)
         return good
 
     def _robust(self, data: bytes) -> list[Message]:
