@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Mapping
-from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -18,9 +17,9 @@ import numpy as np
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.results import FLIGHT_FIELDS, Evaluation, Flight
-from aerosurv_fdm.world.base import Outcome
 
 if TYPE_CHECKING:
+    from aerosurv_fdm.evaluate import EvalResult
     from aerosurv_fdm.pipeline import Trained, TrainingProgress
     from aerosurv_fdm.policies import Policy
     from aerosurv_fdm.world.base import World
@@ -68,58 +67,42 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
 
 
 def evaluate_policy(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1000, seed: int | None = None,
-             backend: str = "kinematic", record: int = 0) -> Evaluation:
+                    backend: str = "kinematic", record: int = 0, workers: int = 1) -> Evaluation:
     """Outcome rates of a policy (an object or a `make_policy` spec) on `episodes` seeded episodes.
 
     The episodes of a seed (default: the mission's) are the same for every policy and backend; `record`
-    keeps the trajectories of the first few.
+    keeps the trajectories of the first few; `workers` > 1 spreads the episodes over a local Ray instance
+    (the same outcomes, episode for episode).
     """
-    from aerosurv_fdm.evaluate import evaluate as run
-    from aerosurv_fdm.sentinel import Sentinel
-    from aerosurv_fdm.world.episodes import draw_episodes, rng
-
     name = str(policy) if isinstance(policy, (str, Path)) else type(policy).__name__
-    if isinstance(policy, (str, Path)):
-        policy = make_policy(policy, mission)
-    seed = mission.seed if seed is None else seed
-    result = run(partial(make_world, mission, backend), policy, Sentinel.for_mission(mission),
-                 draw_episodes(rng(seed, "episodes"), episodes), seed,
-                 batch=100_000 if backend == "kinematic" else 1, record=record)
-    return Evaluation.of(result, mission.name, name, backend, seed)
+    result = _run(mission, policy, backend, episodes, seed, record, workers, recorder=None)
+    return Evaluation.of(result, mission.name, name, backend, mission.seed if seed is None else seed)
 
 
-def fly(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1, seed: int | None = None
-        ) -> list[Flight]:
+def fly(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1, seed: int | None = None,
+        workers: int = 1) -> list[Flight]:
     """Fly the first `episodes` seeded episodes in JSBSim and log every aircraft at every sample."""
-    from aerosurv_fdm.evaluate import evaluate as run
-    from aerosurv_fdm.sentinel import Sentinel
+    from aerosurv_fdm.evaluate import outcome_name
+    from aerosurv_fdm.recorders import FlightLog
+
+    result = _run(mission, policy, "jsbsim", episodes, seed, episodes, workers, recorder=FlightLog)
+    flights = []
+    for e, (rows, trajectory) in enumerate(zip(result.records, result.trajectories)):
+        columns = {f: np.array([[s[f] for s in searcher] for searcher in rows]) for f in FLIGHT_FIELDS}
+        flights.append(Flight(episode=e, outcome=outcome_name(int(result.outcomes[e])), steps=int(result.steps[e]),
+                              t_s=np.array([s["t_s"] for s in rows[0]]), trajectory=trajectory, **columns))
+    return flights
+
+
+def _run(mission: Mission, policy: Policy | str | Path, backend: str, episodes: int, seed: int | None,
+         record: int, workers: int, recorder: Any) -> EvalResult:
+    """One seeded evaluation through `EvalTask`, in this process or on `workers` Ray workers."""
+    from aerosurv_fdm import evaluate, parallel
     from aerosurv_fdm.world.episodes import draw_episodes, rng
 
     if isinstance(policy, (str, Path)):
         policy = make_policy(policy, mission)
     seed = mission.seed if seed is None else seed
-    samples: list[list[list[dict[str, float]]]] = []  # episode, searcher, sample
-
-    def log(lo: int, world: Any, truth: Any, actions: np.ndarray | None) -> None:
-        if actions is not None:
-            return
-        rows: list[list[dict[str, float]]] = [[] for _ in range(truth.searcher_xy.shape[1])]
-        samples.append(rows)
-
-        def sample(w: Any) -> None:
-            for i, searcher in enumerate(rows):
-                searcher.append({**w.flight_state(0, i), "t_s": w.time_s})
-
-        sample(world)
-        world.on_sample = sample
-
-    drawn = draw_episodes(rng(seed, "episodes"), episodes)
-    result = run(partial(make_world, mission, "jsbsim"), policy, Sentinel.for_mission(mission), drawn, seed,
-                 batch=1, record=episodes, on_step=log)
-    flights = []
-    for e, (rows, trajectory) in enumerate(zip(samples, result.trajectories)):
-        columns = {f: np.array([[s[f] for s in searcher] for searcher in rows]) for f in FLIGHT_FIELDS}
-        flights.append(Flight(episode=e, outcome=Outcome(int(result.outcomes[e])).name.lower(),
-                              steps=int(result.steps[e]), t_s=np.array([s["t_s"] for s in rows[0]]),
-                              trajectory=trajectory, **columns))
-    return flights
+    task = evaluate.EvalTask(mission, backend, policy, draw_episodes(rng(seed, "episodes"), episodes), seed,
+                             record=record, recorder=recorder)
+    return evaluate.run(task, parallel.Workers(workers))[0]

@@ -7,8 +7,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aerosurv_fdm.world.base import Outcome
-
 if TYPE_CHECKING:  # no compiled kernels are loaded to name a type
     from aerosurv_fdm.evaluate import EvalResult, Trajectory
 
@@ -28,6 +26,7 @@ class Evaluation:
     reached_rate: float  # it reached its destination
     escaped_rate: float  # it left the area
     timeout_rate: float  # the time limit (or the episode cap) ended the episode
+    flight_error_rate: float  # JSBSim only: the aircraft could not fly the episode (crash, stall, no trim)
     mean_steps: float
     wall_s: float
     outcomes: np.ndarray = field(repr=False)  # (episodes,) Outcome codes, in episode order
@@ -40,6 +39,7 @@ class Evaluation:
         return cls(mission=mission, policy=policy, backend=backend, seed=seed, episodes=len(result.outcomes),
                    success_rate=rates["success_rate"], reached_rate=rates["reached_rate"],
                    escaped_rate=rates["escaped_rate"], timeout_rate=rates["timeout_rate"],
+                   flight_error_rate=rates.get("flight_error_rate", 0.0),
                    mean_steps=float(result.steps.mean()) if len(result.steps) else 0.0, wall_s=result.wall_s,
                    outcomes=result.outcomes, steps=result.steps, trajectories=tuple(result.trajectories))
 
@@ -49,14 +49,17 @@ class Evaluation:
 
     @property
     def outcome_names(self) -> list[str]:
-        """'success', 'reached', ... per episode."""
-        return [Outcome(int(o)).name.lower() for o in self.outcomes]
+        """'success', 'reached', ..., 'flight_error' per episode."""
+        from aerosurv_fdm.evaluate import outcome_name
+
+        return [outcome_name(int(o)) for o in self.outcomes]
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form of `aerosurv evaluate --json`."""
         return {"mission": self.mission, "policy": self.policy, "backend": self.backend, "seed": self.seed,
                 "episodes": self.episodes, "success_rate": self.success_rate, "reached_rate": self.reached_rate,
                 "escaped_rate": self.escaped_rate, "timeout_rate": self.timeout_rate,
+                "flight_error_rate": self.flight_error_rate,
                 "mean_steps": self.mean_steps, "wall_s": round(self.wall_s, 4),
                 "episodes_per_s": round(self.episodes_per_s, 1)}
 

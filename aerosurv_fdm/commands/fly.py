@@ -25,6 +25,7 @@ from aerosurv_fdm.commands.common import (
     add_mission_argument,
     emit,
     load_mission,
+    plural,
     seed_of,
 )
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
@@ -60,8 +61,9 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | list[np.ndarray], outcome: int,
-         detect_km: float) -> None:
-    """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision)."""
+         detect_km: float, heading: str = "") -> None:
+    """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision); `heading` (mission,
+    policy, episode) tops the title."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -83,14 +85,15 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | 
             label="UFV kinematic")
     u = np.asarray(ufv)
     ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.set_title(f"JSBSim: {outcome_name(outcome)} after {len(u) - 1} steps; kinematic: "
-                 f"{outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
-    ax.legend(loc="upper right", fontsize=6)
+    ax.set_title((f"{heading}\n" if heading else "") + f"JSBSim: {outcome_name(outcome)} after {len(u) - 1} steps; "
+                 f"kinematic: {outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
-def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km: float) -> list[Path]:
+def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km: float, heading: str = ""
+                  ) -> list[Path]:
     """One flown episode's files: a CSV per searcher and the JSBSim-over-kinematic picture (none if the
     aircraft could not even be trimmed)."""
     if not jsb.trajectories:
@@ -102,7 +105,7 @@ def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km
         write_csv(files[-1], track)
     files.append(out / f"episode{e:03d}-jsbsim-vs-kinematic.png")
     flown = jsb.trajectories[0]
-    draw(files[-1], kin, rows, flown.ufv_xy, flown.outcome, detect_km)
+    draw(files[-1], kin, rows, flown.ufv_xy, flown.outcome, detect_km, heading)
     return files
 
 
@@ -127,7 +130,8 @@ def main(args: argparse.Namespace) -> int:
     with parallel.Runner(workers) as runner:
         for e, jsb in enumerate(stream(task, runner, chunk=1)):
             kin = kinematic.trajectories[e]
-            files = write_episode(out, e, kin, jsb, mission.detection.radius_km)
+            files = write_episode(out, e, kin, jsb, mission.detection.radius_km,
+                                  f"{mission.name}, policy {args.policy}, episode {e}")
             flown.append({"episode": e, "outcome": outcome_name(int(jsb.outcomes[0])), "steps": int(jsb.steps[0]),
                           "kinematic_outcome": outcome_name(kin.outcome), "kinematic_steps": len(kin.ufv_xy) - 1,
                           "files": [str(f) for f in files]})
@@ -138,8 +142,9 @@ def main(args: argparse.Namespace) -> int:
                       f"steps, kinematic {flown[-1]['kinematic_outcome']} after {flown[-1]['kinematic_steps']}"
                       + (f" ({flown[-1]['error']})" if jsb.errors else ""), file=sys.stderr, flush=True)
     counts = Counter(f["outcome"] for f in flown)
-    text = (f"flew {len(flown)} episodes of {mission.name} in JSBSim with {args.policy}: "
-            + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + f"; CSV logs and pictures in {out}")
+    text = (f"flew {plural(len(flown), 'episode')} of {mission.name} (seed {seed}) in JSBSim with policy "
+            f"{args.policy}: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+            + f"; CSV logs and pictures in {out}")
     summary = {"mission": mission.name, "policy": args.policy, "seed": seed, "episodes": flown}
     if workers.uses_ray:
         summary["ray"] = {"workers": workers.count, "address": workers.address or "local",

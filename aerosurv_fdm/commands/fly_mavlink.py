@@ -181,7 +181,8 @@ def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[
         for path, rows in zip(written, recorder.rows):
             plain.write_csv(path, rows)
         written.append(out / f"episode{e:03d}-{args.backend}-vs-kinematic.png")
-        plain.draw(written[-1], kin, recorder.rows, recorder.ufv, outcome, mission.detection.radius_km)
+        plain.draw(written[-1], kin, recorder.rows, recorder.ufv, outcome, mission.detection.radius_km,
+                   f"{mission.name}, policy {args.policy}, episode {e}, {opts.guidance} guidance")
         files.append([str(f) for f in written])
         if not quiet:
             print(f"episode {e}: {Outcome(outcome).name.lower()} after {steps} steps", file=sys.stderr, flush=True)
