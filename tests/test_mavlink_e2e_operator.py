@@ -77,7 +77,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         console.send("vehicle 1")
         console.expect(r"Set vehicle 1")
         console.send("param fetch")
-        console.expect(r"Received (\d+) parameters", timeout=30)
+        assert console.expect(r"Received (\d+) parameters", timeout=30).group(1) == "8"  # the whole table
         console.send("param show ROLL_LIMIT_DEG")
         console.expect(r"ROLL_LIMIT_DEG\s+30(\.0)?\b")
         console.send("param set ROLL_LIMIT_DEG 20")
@@ -101,6 +101,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         console.expect(r"Set vehicle 2")
         console.send("mode RTL")
         console.expect(r"DO_SET_MODE: ACCEPTED")
+        console.expect(r"\bRTL>", timeout=10)  # MAVProxy names the mode (its prompt)
         observer.until("RTL", lambda: observer.log[(2, "HEARTBEAT")][-1].custom_mode == modes.RTL)
         rtl_at = len(observer.log[(2, "GLOBAL_POSITION_INT")])
 
@@ -127,8 +128,12 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
 
         console.send("mode AUTO")
         console.expect(r"DO_SET_MODE: ACCEPTED")
+        console.expect(r"\bAUTO>", timeout=10)
         observer.until("the pilot taking searcher 2 back (GUIDED after AUTO)", lambda: [
             m.custom_mode for m in observer.log[(2, "HEARTBEAT")]][-1:] == [modes.GUIDED], timeout=60)
+        back_ms = observer.log[(2, "GLOBAL_POSITION_INT")][-1].time_boot_ms  # the fleet waits at a decision
+        observer.until("a decision step flown after it", lambda: observer.log[(2, "GLOBAL_POSITION_INT")][
+            -1].time_boot_ms > back_ms + 360_000)  # point for the pilot's course: it was in by then
 
         def banks() -> list[float]:
             return [abs(math.degrees(m.roll)) for m in observer.log[(1, "ATTITUDE")]

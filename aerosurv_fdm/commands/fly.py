@@ -61,9 +61,9 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | list[np.ndarray], outcome: int,
-         detect_km: float, heading: str = "") -> None:
-    """JSBSim tracks (solid, per sample) over the kinematic tracks (dashed, per decision); `heading` (mission,
-    policy, episode) tops the title."""
+         detect_km: float, flown: str = "JSBSim", heading: str = "") -> None:
+    """The flown tracks (solid: JSBSim per sample, or `flown`) over the kinematic tracks (dashed, per decision);
+    `heading` (mission, policy, episode) tops the title."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -79,14 +79,14 @@ def draw(path: Path, kin: Trajectory, rows: list[list[dict]], ufv: np.ndarray | 
         ax.plot(k[:, 0], k[:, 1], "--o", color=c, ms=3, lw=1.0, alpha=0.6,
                 label=f"searcher {i + 1} kinematic")
         xy = np.array([(s["x_km"], s["y_km"]) for s in track])
-        ax.plot(xy[:, 0], xy[:, 1], "-", color=c, lw=1.6, label=f"searcher {i + 1} JSBSim")
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=c, lw=1.6, label=f"searcher {i + 1} {flown}")
         ax.add_patch(plt.Circle(tuple(xy[-1]), detect_km, fill=False, color=c, ls=":", lw=0.8))
     ax.plot(kin.ufv_xy[:, 0], kin.ufv_xy[:, 1], "--^", color="tab:red", ms=3, lw=1.0, alpha=0.6,
             label="UFV kinematic")
     u = np.asarray(ufv)
-    ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label="UFV (JSBSim episode)")
-    ax.set_title((f"{heading}\n" if heading else "") + f"JSBSim: {outcome_name(outcome)} after {len(u) - 1} steps; "
-                 f"kinematic: {outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
+    ax.plot(u[:, 0], u[:, 1], "-^", color="darkred", ms=3, lw=1.6, label=f"UFV ({flown} episode)")
+    ax.set_title((f"{heading}\n" if heading else "") + f"{flown}: {outcome_name(outcome)} after {len(u) - 1} "
+                 f"steps; kinematic: {outcome_name(kin.outcome)} after {len(kin.ufv_xy) - 1} steps", fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
@@ -105,7 +105,7 @@ def write_episode(out: Path, e: int, kin: Trajectory, jsb: EvalResult, detect_km
         write_csv(files[-1], track)
     files.append(out / f"episode{e:03d}-jsbsim-vs-kinematic.png")
     flown = jsb.trajectories[0]
-    draw(files[-1], kin, rows, flown.ufv_xy, flown.outcome, detect_km, heading)
+    draw(files[-1], kin, rows, flown.ufv_xy, flown.outcome, detect_km, heading=heading)
     return files
 
 
