@@ -19,7 +19,7 @@ import math
 import os
 import socket
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -263,9 +263,3 @@ def _reachable(address: str, timeout_s: float = 5.0) -> None:
         raise ClusterError(f"--ray-address {address}: no Ray cluster answers there "
                            f"({exc.strerror or type(exc).__name__})") from None
 
-
-def run_all(task: Callable[[Item, Ticker | None], Result], items: Sequence[Item], workers: Workers,
-            sizes: Iterable[int] | None = None, progress: Ticker | None = None) -> list[Result]:
-    """Every result, in order (a Runner opened and closed around one map)."""
-    with Runner(workers) as runner:
-        return list(runner.map(task, items, sizes, progress))

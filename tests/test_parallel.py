@@ -115,6 +115,19 @@ def test_two_workers_give_the_serial_episodes_jsbsim(ray_session):
                 np.testing.assert_array_equal(da[key], db[key])
 
 
+@pytest.mark.parametrize("learner", ["psev", "mappo"])
+def test_a_trained_policy_runs_on_workers_as_in_process(ray_session, capsys, tmp_path, learner):
+    """The weights reach the workers through Ray's object store (read-only shared memory)."""
+    assert main(["train", "smoke", "--learner", learner, "--episodes", "200", "--out", str(tmp_path), "--quiet"]) == 0
+    capsys.readouterr()
+    m = mission.load(tmp_path / "mission.yaml")
+    task = evaluate.EvalTask(m, "kinematic", make_policy(str(tmp_path), m), draw_episodes(rng(9, "episodes"), 1500),
+                             9)
+    serial, _ = evaluate.run(task, SERIAL)
+    spread, _ = evaluate.run(task, TWO, chunk=500)
+    assert_same(serial, spread)
+
+
 def test_evaluate_command_with_two_workers_reports_the_serial_rates(ray_session, capsys, tmp_path):
     base = ["evaluate", "smoke", "--policy", "random", "--episodes", "3000", "--seed", "4", "--json", "--quiet"]
     assert main([*base, "--per-episode", str(tmp_path / "one.csv")]) == 0

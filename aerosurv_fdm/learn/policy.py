@@ -36,8 +36,20 @@ class RbfPolicy:
     def __init__(self, grid: RbfGrid, w: np.ndarray, temperature: float, greedy: bool = False) -> None:
         self.grid, self.w = grid, w
         self.temperature = 0.0 if greedy else temperature
-        self._scratch = grid.scratch()
-        self._idx, self._phi = np.empty(grid.box, np.int64), np.empty(grid.box)
+        self._buffers()
+
+    def _buffers(self) -> None:
+        self._scratch = self.grid.scratch()
+        self._idx, self._phi = np.empty(self.grid.box, np.int64), np.empty(self.grid.box)
+
+    def __getstate__(self) -> dict:
+        """Pickled (to Ray workers) without its scratch buffers: the receiver may get every array as a
+        read-only view of shared memory, fine for the weights, not for buffers it writes into."""
+        return {"grid": self.grid, "w": self.w, "temperature": self.temperature}
+
+    def __setstate__(self, state: dict) -> None:
+        self.grid, self.w, self.temperature = state["grid"], state["w"], state["temperature"]
+        self._buffers()
 
     def weights(self, states: np.ndarray) -> np.ndarray:
         """W_a(s) for states (..., k): (..., N), for inspection and tests."""
