@@ -6,8 +6,10 @@ agent (`searcher_0`, ...) sees its own sentinel state (a Box in [0, 1]) and pick
 mission's heading changes (Discrete). The reward is Eq. 1 at the end of the episode (r on success,
 else minus the final distance to the UFV over the area's diameter) and 0 before. An episode is
 `terminated` when it succeeds or fails by the mission's failure rules, `truncated` when it hits the
-episode cap that ends an episode whose time limit is switched off (`physics.step_limit`). All
-searchers end together.
+episode cap that ends an episode whose time limit is switched off (`physics.step_limit`), or when a
+JSBSim aircraft fails (a `FlightError`: the episode cannot go on, but the task did not end it; the
+info then holds outcome "flight_error" and the message, and the rewards are 0). All searchers end
+together.
 
 Episodes are drawn as `aerosurv evaluate` draws them: `reset(seed=s)` starts the stream of seed s
 (the first reset without a seed starts the mission's), and every later `reset()` takes the next
@@ -30,6 +32,7 @@ from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.backends import BACKENDS, make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
 from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.jsbsim.errors import FlightError
 
 RENDER_MODES = ("rgb_array",)
 
@@ -104,9 +107,16 @@ class SurveillanceEnv(ParallelEnv):
         for a, value in zip(self.agents, chosen[0]):
             if not self._action_spaces[a].contains(value):
                 raise ValueError(f"{a}: action {value} is not in {self._action_spaces[a]}")
-        truth = self.world.step(chosen)
-        self._history.append((truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy()))
         agents = self.agents
+        try:
+            truth = self.world.step(chosen)
+        except FlightError as exc:
+            observations = self._observe(self.world.truth)
+            self.agents = []
+            info = {"outcome": "flight_error", "steps": int(self.world.truth.t[0]), "error": str(exc)}
+            return (observations, dict.fromkeys(agents, 0.0), dict.fromkeys(agents, False),
+                    dict.fromkeys(agents, True), {a: dict(info) for a in agents})
+        self._history.append((truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy()))
         observations = self._observe(truth)
         outcome = Outcome(int(truth.outcome[0]))
         if outcome == Outcome.RUNNING:

@@ -146,3 +146,22 @@ def test_jsbsim_backend_flies_and_close_releases_the_aircraft():
     env.close()
     gc.collect()
     assert aircraft() is None
+
+
+def test_a_failed_jsbsim_flight_truncates_the_episode_and_says_why():
+    env = parallel_env("smoke", backend="jsbsim")
+    env.reset(seed=4)
+
+    def dive() -> None:  # searcher 2's autopilot noses down with the engine off: the guards stop the flight
+        props = env.world.fdms[0][2].props
+        props.elevator.set_double_value(1.0)
+        props.throttles[0].set_double_value(0.0)
+
+    env.world.pilots[0][2].update = dive
+    agents = list(env.agents)
+    obs, rewards, terminated, truncated, infos = env.step(dict.fromkeys(agents, 2))
+    assert all(truncated.values()) and not any(terminated.values()) and not env.agents
+    assert set(rewards.values()) == {0.0} and set(obs) == set(agents)
+    info = infos["searcher_0"]
+    assert info["outcome"] == "flight_error" and "searcher 2 of episode 0" in info["error"]
+    env.close()
