@@ -65,6 +65,17 @@ def _local_north(lat_rad: ArrayLike, lon_rad: ArrayLike) -> np.ndarray:
     )
 
 
+def point_true_course(heading_rad: float, rot: float) -> float:
+    """One plane heading -> true course (deg, [0, 360)), given the north rotation at the point."""
+    course = math.degrees(math.pi / 2.0 - heading_rad - rot) % 360.0
+    return 0.0 if course >= 360.0 else course  # -1e-15 % 360 rounds to 360
+
+
+def point_plane_heading(course_deg: float, rot: float) -> float:
+    """One true course (deg) -> plane heading (rad, [-pi, pi)), given the north rotation at the point."""
+    return (math.pi / 2.0 - (math.radians(course_deg) + rot) + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def wrap_pi(angle: ArrayLike) -> ArrayLike:
     """Angle wrapped into [-pi, pi)."""
     return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
@@ -82,6 +93,8 @@ class LocalFrame:
         self._north = _local_north(lat, lon)
         self._up = np.cross(self._east, self._north)
         self._basis = tuple(tuple(float(c) for c in v) for v in (self._origin, self._east, self._north, self._up))
+        ux, uy, uz = self._basis[3]
+        self._qa = _WA * (ux * ux + uy * uy) + _WB * uz * uz
 
     def to_plane(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Geodetic latitude/longitude (deg) of a surface point -> plane (x_km east, y_km north)."""
@@ -122,27 +135,13 @@ class LocalFrame:
 
     def point_to_plane(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
         """`to_plane` of one point."""
-        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), _ = self._basis
-        x, y, z = _point_ecef(math.radians(lat_deg), math.radians(lon_deg))
-        dx, dy, dz = x - ox, y - oy, z - oz
-        return (dx * ex + dy * ey + dz * ez) / 1000.0, (dx * nx + dy * ny + dz * nz) / 1000.0
+        x, y, _ = self.point_plane_rotation(lat_deg, lon_deg)
+        return x, y
 
     def point_to_geodetic(self, x_km: float, y_km: float) -> tuple[float, float]:
         """`to_geodetic` of one point."""
-        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), (ux, uy, uz) = self._basis
-        xm, ym = x_km * 1000.0, y_km * 1000.0
-        px, py, pz = ox + xm * ex + ym * nx, oy + xm * ey + ym * ny, oz + xm * ez + ym * nz
-        wa, wb = 1.0 / WGS84_A**2, 1.0 / WGS84_B**2
-        qa = wa * ux**2 + wa * uy**2 + wb * uz**2
-        qb = 2.0 * (wa * px * ux + wa * py * uy + wb * pz * uz)
-        qc = wa * px**2 + wa * py**2 + wb * pz**2 - 1.0
-        u = (-qb + math.sqrt(qb**2 - 4.0 * qa * qc)) / (2.0 * qa)
-        x, y, z = px + u * ux, py + u * uy, pz + u * uz
-        r = math.hypot(x, y)
-        ep2 = (WGS84_A**2 - WGS84_B**2) / WGS84_B**2
-        beta = math.atan2(WGS84_A * z, WGS84_B * r)
-        lat = math.atan2(z + ep2 * WGS84_B * math.sin(beta) ** 3, r - WGS84_E2 * WGS84_A * math.cos(beta) ** 3)
-        return math.degrees(lat), math.degrees(math.atan2(y, x))
+        lat, lon, _ = self.point_geodetic_rotation(x_km, y_km)
+        return lat, lon
 
     def point_north_rotation(self, lat_deg: float, lon_deg: float) -> float:
         """`north_rotation` at one point."""
@@ -151,9 +150,40 @@ class LocalFrame:
         tx, ty, tz = -math.sin(lat) * math.cos(lon), -math.sin(lat) * math.sin(lon), math.cos(lat)
         return math.atan2(tx * ex + ty * ey + tz * ez, tx * nx + ty * ny + tz * nz)
 
+    def point_plane_rotation(self, lat_deg: float, lon_deg: float) -> tuple[float, float, float]:
+        """(x km, y km, north rotation rad) of one point: `point_to_plane` and `point_north_rotation` in one."""
+        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), _ = self._basis
+        lat, lon = math.radians(lat_deg), math.radians(lon_deg)
+        s_lat, c_lat, s_lon, c_lon = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
+        n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * s_lat * s_lat)
+        dx, dy, dz = n * c_lat * c_lon - ox, n * c_lat * s_lon - oy, n * (1.0 - WGS84_E2) * s_lat - oz
+        tx, ty = -s_lat * c_lon, -s_lat * s_lon  # local true north, (tx, ty, c_lat)
+        return (
+            (dx * ex + dy * ey + dz * ez) / 1000.0,
+            (dx * nx + dy * ny + dz * nz) / 1000.0,
+            math.atan2(tx * ex + ty * ey + c_lat * ez, tx * nx + ty * ny + c_lat * nz),
+        )
 
-def _point_ecef(lat_rad: float, lon_rad: float) -> tuple[float, float, float]:
-    """`_ecef` of one surface point."""
-    sin_lat, cos_lat = math.sin(lat_rad), math.cos(lat_rad)
-    n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sin_lat**2)
-    return n * cos_lat * math.cos(lon_rad), n * cos_lat * math.sin(lon_rad), n * (1.0 - WGS84_E2) * sin_lat
+    def point_geodetic_rotation(self, x_km: float, y_km: float) -> tuple[float, float, float]:
+        """(lat deg, lon deg, north rotation rad) of one plane point: `point_to_geodetic` and the rotation there."""
+        (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), (ux, uy, uz) = self._basis
+        xm, ym = x_km * 1000.0, y_km * 1000.0
+        px, py, pz = ox + xm * ex + ym * nx, oy + xm * ey + ym * ny, oz + xm * ez + ym * nz
+        qb = 2.0 * (_WA * (px * ux + py * uy) + _WB * pz * uz)
+        qc = _WA * (px * px + py * py) + _WB * pz * pz - 1.0
+        u = (-qb + math.sqrt(qb * qb - 4.0 * self._qa * qc)) / (2.0 * self._qa)
+        x, y, z = px + u * ux, py + u * uy, pz + u * uz
+        r = math.hypot(x, y)
+        beta = math.atan2(WGS84_A * z, WGS84_B * r)
+        num = z + _EP2_B * math.sin(beta) ** 3
+        den = r - _E2_A * math.cos(beta) ** 3
+        h = math.hypot(num, den)
+        s_lat, c_lat, c_lon, s_lon = num / h, den / h, x / r, y / r
+        tx, ty = -s_lat * c_lon, -s_lat * s_lon  # local true north, (tx, ty, c_lat)
+        rot = math.atan2(tx * ex + ty * ey + c_lat * ez, tx * nx + ty * ny + c_lat * nz)
+        return math.degrees(math.atan2(num, den)), math.degrees(math.atan2(y, x)), rot
+
+
+_WA, _WB = 1.0 / WGS84_A**2, 1.0 / WGS84_B**2  # the ellipsoid's quadratic form
+_EP2_B = (WGS84_A**2 - WGS84_B**2) / WGS84_B  # Bowring's e'^2 * b
+_E2_A = WGS84_E2 * WGS84_A

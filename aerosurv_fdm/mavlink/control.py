@@ -16,7 +16,7 @@ same way. The rules:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from aerosurv_fdm.mavlink import link, modes
 
@@ -29,9 +29,11 @@ ENTRY = {  # the guidance a mode starts with
 }
 
 
-@dataclass(frozen=True)
-class Guidance:
-    """What a searcher not flown by the policy flies; the fleet turns it into a course or an orbit."""
+class Guidance(NamedTuple):
+    """What a searcher not flown by the policy flies; the fleet turns it into a course or an orbit.
+
+    Immutable like the decision it records; a tuple because the pilot's every command makes one.
+    """
 
     kind: str = "none"  # none (hold the course; in AUTO the policy steers) | course | point | loiter | home | circle
     course_deg: float | None = None  # course: true course over ground
@@ -40,8 +42,7 @@ class Guidance:
     serial: int = 0  # increments on every change
 
 
-@dataclass(frozen=True)
-class Verdict:
+class Verdict(NamedTuple):
     """A MAV_RESULT and, when it is not ACCEPTED, why."""
 
     result: int
@@ -50,6 +51,9 @@ class Verdict:
     @property
     def accepted(self) -> bool:
         return self.result == link.RESULT_ACCEPTED
+
+
+ACCEPTED = Verdict(link.RESULT_ACCEPTED)
 
 
 class Control:
@@ -83,7 +87,7 @@ class Control:
             self.guidance = Guidance(ENTRY[m], serial=self.guidance.serial + 1)
         if src != self.pilot:
             self.held_by = None if m == modes.AUTO else src
-        return Verdict(link.RESULT_ACCEPTED)
+        return ACCEPTED
 
     def guide(self, guidance: Guidance, src: int, switch_mode: bool = False) -> Verdict:
         """A guidance command (course or point) from `src`; `switch_mode` enters GUIDED first if needed."""
@@ -98,4 +102,4 @@ class Control:
         self.decisions += 1
         if src != self.pilot:
             self.held_by = src
-        return Verdict(link.RESULT_ACCEPTED)
+        return ACCEPTED

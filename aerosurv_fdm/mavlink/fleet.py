@@ -49,6 +49,7 @@ SENTINEL_ORBIT_KM = 5.0
 SENTINEL_SPEED_MS = 60.0
 RUN_COMPLETE = "aerosurv: run complete"
 BURST_REPEAT_S = 0.5
+RUNNING = int(Outcome.RUNNING)
 LOITER_KINDS = frozenset({"loiter", "home", "point"})  # orbits whose radius is WP_LOITER_RAD unless given
 
 
@@ -208,6 +209,8 @@ class Fleet:
 
     def announce(self, text: str, everyone: bool = True) -> None:
         """A STATUSTEXT from every vehicle (a ground station shows the selected vehicle's), or the sentinel's."""
+        if not self.ports and self.tlog is None:
+            return
         senders = self.vehicles.values() if everyone else [self.sentinel]
         self._send([frame for v in senders for frame in telemetry.statustext(v.codec, text)])
 
@@ -215,15 +218,15 @@ class Fleet:
 
     def service(self, timeout: float = 0.0) -> None:
         """Receive and answer everything waiting on every link (waiting at most `timeout` s)."""
-        waiting = any(isinstance(p.transport, link.MemoryLink) and p.transport.waiting() for p in self.ports)
-        if timeout > 0 and not waiting:
+        if timeout > 0 and not any(isinstance(p.transport, link.MemoryLink) and p.transport.waiting()
+                                   for p in self.ports):
             fds = [p.transport for p in self.ports if isinstance(p.transport, link.UdpLink)]
             if fds:
                 select.select(fds, [], [], timeout)
             else:
                 time.sleep(timeout)
         for port in self.ports:
-            for datagram, peer in self._receive(port.transport):
+            for datagram, peer in port.transport.recv_from(0.0):
                 messages = port.parser.feed(datagram)
                 if messages and peer is not None:
                     port.transport.add_peer(peer)  # only a sender of valid frames gets telemetry
@@ -242,25 +245,20 @@ class Fleet:
                 self._send(replies, [port])  # the answers to one datagram in one datagram
                 self._send(news)
 
-    @staticmethod
-    def _receive(transport: link.Transport) -> list[tuple[bytes, tuple[str, int] | None]]:
-        if isinstance(transport, link.UdpLink):
-            return transport.recv_from(0.0)
-        return [(d, None) for d in transport.recv(0.0)]
-
     def _dispatch(self, port: Port, msg: link.Message, replies: list[bytes], news: list[bytes]) -> None:
         """Route one message to its vehicle: its answers into `replies` (this link), news for every link."""
-        if msg.get_type() == "HEARTBEAT":
+        target = getattr(msg, "target_system", None)
+        if target is None and msg.get_type() == "HEARTBEAT":
             port.heard.add((msg.get_srcSystem(), msg.get_srcComponent()))
             return
-        target = getattr(msg, "target_system", None)
         vehicle = self.vehicles.get(target)
         if vehicle is None or not vehicle.for_me(msg):
             link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
         reply = vehicle.handle(msg, self.clock(), port.streams)
         replies += reply.frames
-        news += reply.broadcast
+        if reply.broadcast:
+            news += reply.broadcast
         if reply.wanted:
             made: dict = {}
             replies += [self._streamed(vehicle.sysid, name, made) for name in reply.wanted]
@@ -339,9 +337,9 @@ class Fleet:
         back meanwhile holds its course until the next decision point.
         """
         start = burst = self.clock()
-        flown = [(v, b) for v, b in zip(self.searchers, before) if v.control.held_by is None]
+        flown = [(v.sysid, v.control, b) for v, b in zip(self.searchers, before) if v.control.held_by is None]
         while True:
-            missing = [v.sysid for v, b in flown if v.control.held_by is None and v.decisions == b]
+            missing = [s for s, c, b in flown if c.held_by is None and c.decisions == b]
             if not missing:
                 return
             now = self.clock()
@@ -389,7 +387,7 @@ class Fleet:
             self._await_client()
         if self.on_decision is not None:
             self.on_decision(self.flight)
-        while truth.running[0]:
+        while truth.outcome[0] == RUNNING:
             self.decision_burst()
             before = [v.decisions for v in self.searchers]
             if act is not None:

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from aerosurv_fdm import guidance
-from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
+from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading, point_true_course, wrap_pi
 from aerosurv_fdm.mavlink.telemetry import AircraftState
 from aerosurv_fdm.world.base import Episodes, Truth
 
@@ -104,7 +104,8 @@ class StepFlight:
 
     def steer_delta(self, i: int, delta_rad: float) -> None:
         self.orbits[i] = None
-        self._target[i] = wrap_pi(self.truth.searcher_heading[0, i] + delta_rad)
+        heading = float(self.truth.searcher_heading[0, i]) + delta_rad
+        self._target[i] = (heading + math.pi) % (2.0 * math.pi) - math.pi  # wrap_pi of one value, without numpy
 
     def steer_course(self, i: int, course_deg: float) -> None:
         self.orbits[i] = None
@@ -112,8 +113,8 @@ class StepFlight:
             rot = self._decision_geo()[2][i]
         else:
             x, y, _ = self.position(i)
-            rot = self.frame.point_north_rotation(*self.frame.point_to_geodetic(x, y))
-        self._target[i] = _plane_heading(course_deg, rot)
+            rot = self.frame.point_geodetic_rotation(x, y)[2]
+        self._target[i] = point_plane_heading(course_deg, rot)
 
     def follow(self, i: int, orbit: guidance.Orbit | None) -> None:
         self.orbits[i] = orbit  # None: the next leg holds the heading this one ends with
@@ -193,20 +194,20 @@ class StepFlight:
     def _decision_geo(self) -> tuple[list[float], list[float], list[float]]:
         """Searchers' and then the UFV's lat, lon and north rotation at the decision point, computed once."""
         if self._geo is None:
-            tr, frame = self.truth, self.frame
-            points = [frame.point_to_geodetic(float(x), float(y)) for x, y in tr.searcher_xy[0]]
-            points.append(frame.point_to_geodetic(float(tr.ufv_xy[0, 0]), float(tr.ufv_xy[0, 1])))
-            lat, lon = [p[0] for p in points], [p[1] for p in points]
-            self._geo = (lat, lon, [frame.point_north_rotation(a, b) for a, b in points])
+            tr, convert = self.truth, self.frame.point_geodetic_rotation
+            points = [convert(x, y) for x, y in tr.searcher_xy[0].tolist()]
+            points.append(convert(*tr.ufv_xy[0].tolist()))
+            lat, lon, rot = zip(*points)
+            self._geo = (list(lat), list(lon), list(rot))
         return self._geo
 
     def searchers(self) -> list[AircraftState]:
         if self._elapsed is not None:
             return [self.searcher(i) for i in range(self.n)]
         lat, lon, rot = self._decision_geo()
-        heading = self.truth.searcher_heading[0]
+        heading = self.truth.searcher_heading[0].tolist()
         return [
-            AircraftState(lat[i], lon[i], self.alt_m, _true_course(float(heading[i]), rot[i]), self.speed_ms)
+            AircraftState(lat[i], lon[i], self.alt_m, point_true_course(heading[i], rot[i]), self.speed_ms)
             for i in range(self.n)
         ]
 
@@ -218,26 +219,15 @@ class StepFlight:
         tr, f = self.truth, self._frac()
         if self._elapsed is None:
             lat, lon, rot = self._decision_geo()
-            return lat[-1], lon[-1], _true_course(float(tr.ufv_heading[0]), rot[-1]), self.ufv_speed_ms
+            return lat[-1], lon[-1], point_true_course(float(tr.ufv_heading[0]), rot[-1]), self.ufv_speed_ms
         xy = self._ufv_from + f * (tr.ufv_xy[0] - self._ufv_from)
         st = _state(self.frame, float(xy[0]), float(xy[1]), float(tr.ufv_heading[0]), 0.0, self.ufv_speed_ms)
         return st.lat_deg, st.lon_deg, st.course_deg, self.ufv_speed_ms
 
 
-def _true_course(heading_rad: float, rot: float) -> float:
-    """Plane heading -> true course (deg, [0, 360)) with the north rotation at the point (geodesy's formula)."""
-    course = math.degrees(math.pi / 2.0 - heading_rad - rot) % 360.0
-    return 0.0 if course >= 360.0 else course
-
-
-def _plane_heading(course_deg: float, rot: float) -> float:
-    """True course -> plane heading (rad, [-pi, pi)) with the north rotation at the point."""
-    return (math.pi / 2.0 - (math.radians(course_deg) + rot) + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def _state(frame: LocalFrame, x: float, y: float, heading: float, alt_m: float, speed_ms: float) -> AircraftState:
-    lat, lon = frame.point_to_geodetic(x, y)
-    return AircraftState(lat, lon, alt_m, _true_course(heading, frame.point_north_rotation(lat, lon)), speed_ms)
+    lat, lon, rot = frame.point_geodetic_rotation(x, y)
+    return AircraftState(lat, lon, alt_m, point_true_course(heading, rot), speed_ms)
 
 
 class FineFlight:

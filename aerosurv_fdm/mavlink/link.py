@@ -176,6 +176,11 @@ def signing_timestamp(now_s: float | None = None) -> int:
 
 
 _REVERSED = bytes(int(f"{b:08b}"[::-1], 2) for b in range(256))
+# the 2 wire bytes (little-endian, bits reflected back) of every CRC-16/CCITT value: one slice per frame
+_CRC_WIRE = bytearray(131072)
+_CRC_WIRE[0::2] = b"".join(bytes((r,)) * 256 for r in _REVERSED)
+_CRC_WIRE[1::2] = _REVERSED * 256
+_CRC_WIRE = bytes(_CRC_WIRE)
 
 
 def x25_crc(data: bytes) -> int:
@@ -188,32 +193,105 @@ def x25_crc(data: bytes) -> int:
     return _REVERSED[crc >> 8] | _REVERSED[crc & 0xFF] << 8
 
 
+def _crc_wire(data: bytes) -> bytes:
+    """`x25_crc` of data as the two bytes a frame carries."""
+    c = binascii.crc_hqx(data.translate(_REVERSED), 0xFFFF) * 2
+    return _CRC_WIRE[c : c + 2]
+
+
+class Decoded(tuple):
+    """A message decoded by the fast path: its fields, then (src system, src component, seq, frame, link id).
+
+    Why a tuple: building it is one C call, and its fields are read through C itemgetters, where a
+    pymavlink message costs a header object and two dict updates. It offers pymavlink's reading
+    interface (field attributes, get_type(), get_srcSystem(), to_dict(), ...), which is all the project
+    uses; the link id is None unless the frame's signature verified.
+    """
+
+    __slots__ = ()
+    _type = ""
+    _msgid = 0
+    _fieldnames: tuple[str, ...] = ()
+
+    def get_type(self) -> str:
+        return self._type
+
+    def get_msgId(self) -> int:  # noqa: N802 - pymavlink's name
+        return self._msgid
+
+    def get_srcSystem(self) -> int:  # noqa: N802
+        return self[-5]
+
+    def get_srcComponent(self) -> int:  # noqa: N802
+        return self[-4]
+
+    def get_seq(self) -> int:
+        return self[-3]
+
+    def get_msgbuf(self) -> bytes:
+        return self[-2]
+
+    def get_signed(self) -> bool:
+        return self[-1] is not None
+
+    def get_link_id(self) -> int | None:
+        return self[-1]
+
+    @property
+    def _signed(self) -> bool:
+        return self[-1] is not None
+
+    def get_fieldnames(self) -> tuple[str, ...]:
+        return self._fieldnames
+
+    def format_attr(self, field: str) -> Any:
+        """A field as pymavlink shows it (text decoded)."""
+        value = getattr(self, field)
+        return value.decode(errors="backslashreplace").rstrip("\x00") if isinstance(value, bytes) else value
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mavpackettype": self._type, **{f: self.format_attr(f) for f in self._fieldnames}}
+
+    def __repr__(self) -> str:
+        return f"{self._type} {{{', '.join(f'{f} : {self.format_attr(f)}' for f in self._fieldnames)}}}"
+
+    __str__ = __repr__
+
+
 class _Layout:
     """The wire layout of one message type, read once from pymavlink's generated class.
 
     Encoding packs the fields with it directly (pymavlink builds a message object and a header object per
-    frame); decoding builds pymavlink's own message object from the unpacked payload.
+    frame); decoding unpacks the payload into a `Decoded` tuple of this type's own class.
     """
 
     def __init__(self, cls: type) -> None:
         self.cls, self.name, self.msgid, self.crc_extra = cls, cls.msgname, cls.id, cls.crc_extra
         self.struct = cls.unpacker
+        self.fields: tuple[str, ...] = tuple(cls.fieldnames)  # definition order, as `Codec.frame` takes them
         types = dict(zip(cls.fieldnames, cls.fieldtypes))
         self.wire = [(f, n, types[f] == "char") for f, n in zip(cls.ordered_fieldnames, cls.array_lengths)]
-        self.scalar = all(n == 0 for _, n, _ in self.wire)
         self.names = frozenset(cls.fieldnames)
         sig = inspect.signature(cls.__init__).parameters
         self.defaults = {f: p.default for f, p in sig.items() if p.default is not inspect.Parameter.empty}
         self.msgid_bytes = struct.pack("<I", cls.id)[:3]
-        # the common case, every field given and none an array or text: one C call each way
-        self.plain = self.scalar and "char" not in cls.fieldtypes
-        self.plain = self.plain and len(self.wire) > 1  # itemgetter of one item gives the item, not a tuple
+        self.crc_extra_byte = bytes((cls.crc_extra,))
+        self.zeros = bytes(self.struct.size)  # pads a truncated payload (MAVLink 2 drops trailing zeros)
+        # the common case, no field an array or text: one C call each way, fields in wire order in the tuple
+        self.plain = all(n == 0 for _, n, _ in self.wire) and "char" not in cls.fieldtypes and len(self.wire) > 1
+        wire_index = {f: k for k, (f, _, _) in enumerate(self.wire)}
+        # `Codec.frame` takes every type whose only arrays are text (one bytes value each)
+        self.positional = all(n == 0 or char for _, n, char in self.wire) and len(self.wire) > 1
+        self._to_wire = operator.itemgetter(*(self.fields.index(f) for f, _, _ in self.wire))
         self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
-        self._field_getter = operator.itemgetter(*cls.orders)
-        # per field in __init__ order: where its value starts in the unpacked tuple, and how many items it has
+        # per field in definition order: where its value starts in the unpacked tuple, and how many items it has
         self._slices = [(sum(cls.lengths[:o]), cls.lengths[o]) for o in cls.orders]
-        self._base = dict(_fieldnames=cls.fieldnames, _instance_field=cls.instance_field,
-                          _instance_offset=cls.instance_offset, _type=cls.msgname, _instances=None, _link_id=None)
+        # decoded fields stay in wire order unless there are arrays (then: definition order, arrays as lists)
+        self._texts = [k for k, (_, _, char) in enumerate(self.wire) if char] if self.positional else None
+        position = wire_index if self.positional else {f: k for k, f in enumerate(self.fields)}
+        attrs: dict[str, Any] = {f: property(operator.itemgetter(position[f])) for f in self.fields}
+        attrs.update(__slots__=(), _type=self.name, _msgid=self.msgid, _fieldnames=self.fields)
+        self.decoded: type[Decoded] = type(f"{self.name}_decoded", (Decoded,), attrs)
 
     def values(self, fields: dict[str, Any]) -> tuple[Any, ...] | list[Any]:
         """Field values in wire order, arrays flattened; TypeError for unknown or missing fields."""
@@ -235,33 +313,43 @@ class _Layout:
                 out.append(value.encode() if char and isinstance(value, str) else value)
         return out
 
-    def message(self, payload: bytes) -> Message:
-        """pymavlink's message object for a payload (zero-extended or cut to the struct size, as pymavlink)."""
-        size = self.struct.size
-        t = self.struct.unpack(payload[:size] if len(payload) >= size else payload + bytes(size - len(payload)))
-        cls = self.cls
-        if self.plain:  # what the generated __init__ would do: the fields, then the base attributes
-            msg = cls.__new__(cls)
-            attrs = msg.__dict__
-            attrs.update(self._base)
-            attrs.update(zip(cls.fieldnames, self._field_getter(t)))
-            return msg
+    def decode(self, payload: bytes, tail: tuple[Any, ...]) -> Decoded:
+        """The message of a payload at least the struct's size and header `tail` (pymavlink's values)."""
+        t = self.struct.unpack_from(payload)
+        if self.plain:
+            return self.decoded(t + tail)
+        if self._texts is not None:
+            values = [*t, *tail]
+            for k in self._texts:
+                values[k] = _text(values[k])
+            return self.decoded(values)
         values = [t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]) for tip, n in self._slices]
-        return cls(*[v.rstrip(b"\0") if isinstance(v, bytes) else v for v in values])
+        return self.decoded([*(_text(v) if isinstance(v, bytes) else v for v in values), *tail])
+
+
+def _text(raw: bytes) -> str:
+    """A char field as pymavlink decodes it: up to the first NUL, ASCII."""
+    return raw.split(b"\0", 1)[0].decode("ascii", errors="replace")
 
 
 _MISSING = object()
 _LAYOUTS: dict[int, _Layout] = {}
+_BY_NAME: dict[str, _Layout] = {}
 
 
-def _named_layout(name: str) -> _Layout:
+def layout(name: str, fields: str | None = None) -> _Layout:
+    """The layout of a message type by name (built once).
+
+    `fields`, the field names in definition order separated by spaces, is checked against the dialect:
+    a caller of `Codec.frame` names the order it passes values in, and a dialect that changed it fails
+    at import instead of swapping fields silently.
+    """
     lay = _BY_NAME.get(name)
     if lay is None:
         lay = _BY_NAME[name] = _layout(message_id(name))
+    if fields is not None and tuple(fields.split()) != lay.fields:
+        raise RuntimeError(f"{name}: fields are {' '.join(lay.fields)}, not {fields}")
     return lay
-
-
-_BY_NAME: dict[str, _Layout] = {}
 
 
 def _layout(msgid: int) -> _Layout | None:
@@ -274,14 +362,16 @@ def _layout(msgid: int) -> _Layout | None:
     return lay
 
 
-_HEADER = struct.Struct("<BBBBBBB3s")
+_HEADER = struct.Struct("<BBBBBB3s")  # a MAVLink 2 header after the magic byte
+_WIRE_HEAD = struct.Struct("<BBBBBBBHB")  # magic, length, incompat flags, compat flags, seq, sys, comp, msgid
 _SIGN_BLOCK = struct.Struct("<BQ")
+_MAGIC = b"\xfd"
 
 
 class Codec:
     """Frame encoder of one (system, component): its own sequence counter, optional signing.
 
-    Frames are byte-identical to pymavlink's (tested), at a quarter of the cost.
+    Frames are byte-identical to pymavlink's (tested).
     """
 
     def __init__(
@@ -295,22 +385,39 @@ class Codec:
         self.sysid, self.compid = sysid, compid
         self.seq = 0
         self.key, self.link_id = key, link_id
+        self._flags = SIGNED_FLAG if key is not None else 0
         self.timestamp = (signing_timestamp() if timestamp is None else timestamp) if key is not None else 0
 
     def encode(self, name: str, **fields: Any) -> bytes:
         """One frame of message `name`; raises ValueError for field values the wire cannot carry."""
-        lay = _named_layout(name)
+        lay = layout(name)
         try:
             payload = lay.struct.pack(*lay.values(fields))
         except (struct.error, OverflowError) as exc:
             raise ValueError(f"{name}: field out of range: {exc}") from None
+        return self._frame(lay, payload)
+
+    def frame(self, lay: _Layout, *values: Any) -> bytes:
+        """One frame from the field values in definition order, text as bytes; no other arrays.
+
+        The hot path's encoder: `lay.fields` names the order (pymavlink's constructor order, the
+        message definition's). ValueError as `encode`.
+        """
+        if not lay.positional:
+            raise TypeError(f"{lay.name} has array fields: use encode()")
+        try:
+            payload = lay.struct.pack(*lay._to_wire(values))
+        except (struct.error, OverflowError) as exc:
+            raise ValueError(f"{lay.name}: field out of range: {exc}") from None
+        return self._frame(lay, payload)
+
+    def _frame(self, lay: _Layout, payload: bytes) -> bytes:
         payload = payload.rstrip(b"\0") or payload[:1]  # MAVLink 2 drops trailing zero bytes, keeps one
-        signed = self.key is not None
-        head = _HEADER.pack(0xFD, len(payload), signed, 0, self.seq, self.sysid, self.compid, lay.msgid_bytes)
-        self.seq = (self.seq + 1) & 0xFF
-        body = head + payload
-        frame = body + struct.pack("<H", x25_crc(body[1:] + bytes((lay.crc_extra,))))
-        if signed:
+        seq = self.seq
+        self.seq = (seq + 1) & 0xFF
+        core = _HEADER.pack(len(payload), self._flags, 0, seq, self.sysid, self.compid, lay.msgid_bytes) + payload
+        frame = b"".join((_MAGIC, core, _crc_wire(core + lay.crc_extra_byte)))
+        if self.key is not None:
             frame += _SIGN_BLOCK.pack(self.link_id, self.timestamp)[:7]
             frame += hashlib.sha256(self.key + frame).digest()[:6]
             self.timestamp += 1
@@ -416,56 +523,43 @@ class Parser:
         self._mav.buf_index = 0
         self._mav.expected_length = _mav.HEADER_LEN_V1 + 2
 
-    def _fast(self, buf: bytes, i: int) -> tuple[Message | None, int]:
-        """(message or None if skipped, frame length) of a plainly good frame at i; (None, 0) otherwise."""
-        if len(buf) - i < 12 or buf[i] != 0xFD or buf[i + 2] > 1:
-            return None, 0
-        plen, signed = buf[i + 1], buf[i + 2]
-        total = 12 + plen + (13 if signed else 0)
-        if i + total > len(buf):
-            return None, 0
-        msgid = buf[i + 7] | buf[i + 8] << 8 | buf[i + 9] << 16
-        if msgid in self._ignore:
-            return None, total
-        lay = _layout(msgid)
-        end = i + 10 + plen
-        if lay is None or x25_crc(buf[i + 1 : end] + bytes((lay.crc_extra,))) != buf[end] | buf[end + 1] << 8:
-            return None, 0
-        frame = bytearray(buf[i : i + total])
-        src, comp = buf[i + 5], buf[i + 6]
-        sig_ok = False
-        if self.signing:
-            if signed:
-                if not self._mav.check_signature(frame, src, comp):
-                    return None, 0  # no state changed: the robust parser re-checks and counts why
-                sig_ok = True
-            elif msgid not in self._allowed:
-                return None, 0
-        try:
-            msg = lay.message(bytes(frame[10 : 10 + plen]))
-        except Exception:  # noqa: BLE001 - whatever the fast path cannot build, the robust parser judges
-            return None, 0
-        msg._signed = sig_ok
-        if sig_ok:
-            msg._link_id = frame[-13]
-        msg._msgbuf = frame
-        msg._payload = frame[6 : 10 + plen]
-        msg._crc = buf[end] | buf[end + 1] << 8
-        msg._header = _mav.MAVLink_header(msgid, signed, buf[i + 3], plen, buf[i + 4], src, comp)
-        return msg, total
-
     def feed(self, datagram: bytes) -> list[Message]:
         """Good messages in one datagram (zero or more frames)."""
-        good, i = [], 0
-        while i < len(datagram):
-            msg, used = self._fast(datagram, i)
-            if not used:
+        good: list[Message] = []
+        i, size = 0, len(datagram)
+        while size - i >= 12:  # the fast path: plainly good frames, one after the other
+            magic, plen, signed, _, seq, src, comp, id_low, id_high = _WIRE_HEAD.unpack_from(datagram, i)
+            end = i + 10 + plen
+            total = end + (15 if signed else 2)
+            if magic != 0xFD or signed > 1 or total > size:
                 break
-            i += used
-            if msg is not None:
-                if self.signing and not msg._signed:
-                    count(self.stats, "unsigned_accepted", msg.get_type())
-                good.append(msg)
+            msgid = id_low | id_high << 16
+            if msgid in self._ignore:
+                i = total
+                continue
+            lay = _LAYOUTS.get(msgid) or _layout(msgid)
+            if lay is None or _crc_wire(datagram[i + 1 : end] + lay.crc_extra_byte) != datagram[end : end + 2]:
+                break
+            frame = datagram if i == 0 and total == size else datagram[i:total]
+            link_id = None
+            if self.signing:
+                if signed:
+                    if not self._mav.check_signature(frame, src, comp):
+                        break  # no state changed: the robust parser re-checks and counts why
+                    link_id = frame[-13]
+                elif msgid not in self._allowed:
+                    break
+            payload = datagram[i + 10 : end] + lay.zeros  # zero-extended (or cut) to the struct size, as pymavlink
+            if lay.plain:
+                good.append(lay.decoded(lay.struct.unpack_from(payload) + (src, comp, seq, frame, link_id)))
+            else:
+                try:
+                    good.append(lay.decode(payload, (src, comp, seq, frame, link_id)))
+                except Exception:  # noqa: BLE001 - whatever the fast path cannot build, the robust parser judges
+                    break
+            if self.signing and link_id is None:
+                count(self.stats, "unsigned_accepted", lay.name)
+            i = total
         if i < len(datagram):
             for msg in self._robust(datagram[i:]):
                 kind = msg.get_type()
@@ -513,6 +607,10 @@ class Transport(Protocol):
     def send(self, data: bytes) -> None: ...
 
     def recv(self, timeout: float = 0.0) -> list[bytes]: ...
+
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, Any]]:
+        """Every (datagram, sender address or None) waiting."""
+        ...
 
     def close(self) -> None: ...
 
@@ -630,6 +728,12 @@ class MemoryLink:
 
     def recv(self, timeout: float = 0.0) -> list[bytes]:
         out = list(self._inbox)
+        self._inbox.clear()
+        return out
+
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, None]]:
+        """As `UdpLink.recv_from`; an in-process peer has no address."""
+        out = [(d, None) for d in self._inbox]
         self._inbox.clear()
         return out
 

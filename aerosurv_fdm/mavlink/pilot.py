@@ -17,15 +17,15 @@ It stays in the picture as a teammate, wherever it flies.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections import Counter
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.geodesy import LocalFrame
+from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading
 from aerosurv_fdm.mavlink import link, modes
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
@@ -38,8 +38,7 @@ log = logging.getLogger("aerosurv.pilot")
 NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT")  # telemetry the decision does not need
 
 
-@dataclass
-class Fix:
+class Fix(NamedTuple):
     """A searcher's last reported position and course."""
 
     time_ms: int
@@ -48,7 +47,7 @@ class Fix:
     course_deg: float
 
 
-@dataclass
+@dataclass(slots=True)
 class Pending:
     """A command waiting for its ACK."""
 
@@ -58,6 +57,22 @@ class Pending:
     as_int: bool
     sent_at: float
     tries: int = 1
+
+
+_ACK_KEYS = {r: f"ack_{r}" for r in range(10)}  # the counter of each MAV_RESULT, named once
+_ZERO_XY = np.zeros((1, 2))  # the picture's fields the sentinel does not read
+_ZERO_T = np.zeros(1, dtype=np.int64)
+_RUNNING = np.full(1, Outcome.RUNNING, dtype=np.int8)
+
+# the pilot's own messages, encoded positionally (`Codec.frame`) in the field order named here
+COMMAND_INT = link.layout(
+    "COMMAND_INT", "target_system target_component frame command current autocontinue param1 param2 param3 param4 x y z"
+)
+COMMAND_LONG = link.layout(
+    "COMMAND_LONG",
+    "target_system target_component command confirmation param1 param2 param3 param4 param5 param6 param7",
+)
+HEARTBEAT = link.layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
 
 
 class Pilot:
@@ -77,12 +92,20 @@ class Pilot:
         key: bytes | None = None,
     ) -> None:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
-        self.deltas_deg = np.asarray(deltas_deg, dtype=float)
+        self.deltas_deg = [float(d) for d in deltas_deg]
         self.dt_ms = int(round(dt_s * 1000))
         self.transport, self.seed = transport, seed
         self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
         self.parser = link.Parser(key, ignore=NOT_READ)
         self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
+        self._searcher_ids = frozenset(self.ids)
+        self._handlers = {
+            "GLOBAL_POSITION_INT": self._position,
+            "ADSB_VEHICLE": self._traffic,
+            "HEARTBEAT": self._mode,
+            "COMMAND_ACK": self._answer,
+            "STATUSTEXT": self._text,
+        }
         self.fixes: dict[int, Fix] = {}
         self.modes: dict[int, int] = {}
         self.held: set[int] = set()  # searchers an operator holds (they answered TEMPORARILY_REJECTED)
@@ -98,45 +121,31 @@ class Pilot:
         self.heard = False  # anything valid from the fleet yet
         self.done = False
         self._next_heartbeat = 0.0
+        self._now = 0.0
 
     # --- output ---------------------------------------------------------------------------------
 
     def _command(self, p: Pending) -> None:
-        fields = dict(target_system=p.sysid, target_component=1, command=p.command)
         a = p.params
         if p.as_int:
-            frame = self.codec.encode(
-                "COMMAND_INT", **fields, frame=link.FRAME_GLOBAL, current=0, autocontinue=0,
-                param1=a[0], param2=a[1], param3=a[2], param4=0.0, x=0, y=0, z=0.0,
-            )
+            frame = self.codec.frame(COMMAND_INT, p.sysid, 1, link.FRAME_GLOBAL, p.command, 0, 0, a[0], a[1], a[2], 0.0,
+                                     0, 0, 0.0)
         else:
-            frame = self.codec.encode(
-                "COMMAND_LONG", **fields, confirmation=p.tries - 1, param1=a[0], param2=a[1], param3=a[2],
-                param4=0.0, param5=0.0, param6=0.0, param7=0.0,
-            )
+            frame = self.codec.frame(COMMAND_LONG, p.sysid, 1, p.command, p.tries - 1, a[0], a[1], a[2], 0.0, 0.0, 0.0,
+                                     0.0)
         self._outbox.append(frame)
-        p.sent_at = time.monotonic()
+        p.sent_at = self._now
 
     def _issue(self, sysid: int, command: int, params: tuple[float, ...], as_int: bool = True) -> None:
-        p = Pending(sysid, command, params, as_int, time.monotonic())
-        self.pending[(sysid, command)] = p
+        p = self.pending[(sysid, command)] = Pending(sysid, command, params, as_int, self._now)
         self.stats["commands"] += 1
         self._command(p)
 
     def _heartbeat(self, now: float) -> None:
         if now >= self._next_heartbeat:
             self._next_heartbeat = now + 1.0
-            self._outbox.append(
-                self.codec.encode(
-                    "HEARTBEAT",
-                    type=link.TYPE_ONBOARD_CONTROLLER,
-                    autopilot=link.AUTOPILOT_INVALID,
-                    base_mode=0,
-                    custom_mode=0,
-                    system_status=link.STATE_ACTIVE,
-                    mavlink_version=3,
-                )
-            )
+            self._outbox.append(self.codec.frame(HEARTBEAT, link.TYPE_ONBOARD_CONTROLLER, link.AUTOPILOT_INVALID, 0, 0,
+                                                 link.STATE_ACTIVE, 3))
 
     def _resend(self, now: float) -> None:
         for key, p in list(self.pending.items()):
@@ -159,6 +168,7 @@ class Pilot:
         Returns the number of datagrams received.
         """
         datagrams = self.transport.recv(timeout)
+        self._now = now = time.monotonic()  # one clock reading per round: what is sent now is stamped with it
         for datagram in datagrams:
             for msg in self.parser.feed(datagram):
                 self.heard = True
@@ -167,7 +177,6 @@ class Pilot:
                 except Exception:  # noqa: BLE001 - the pilot must outlive any message
                     self.stats["handler_exception"] += 1
                     log.exception("pilot: %s crashed its handler", msg.get_type())
-        now = time.monotonic()
         self._heartbeat(now)
         self._resend(now)
         self._maybe_decide()
@@ -177,41 +186,53 @@ class Pilot:
         return len(datagrams)
 
     def _handle(self, msg: link.Message) -> None:
-        kind, src = msg.get_type(), msg.get_srcSystem()
-        if kind == "GLOBAL_POSITION_INT":
-            if src not in self.ids:
-                return
-            lat, lon, hdg = msg.lat / 1e7, msg.lon / 1e7, msg.hdg / 100.0
-            if not (-90 <= lat <= 90 and -180 <= lon <= 180 and 0 <= hdg < 360):
-                self.stats["absurd_telemetry"] += 1
-                return
-            self.fixes[src] = Fix(msg.time_boot_ms, lat, lon, hdg)
-            self.latest_fix_ms = msg.time_boot_ms
-        elif kind == "ADSB_VEHICLE" and msg.ICAO_address == self.cfg.ufv_icao and self.latest_fix_ms >= 0:
+        handler = self._handlers.get(msg.get_type())
+        if handler is not None:
+            handler(msg, msg.get_srcSystem())
+
+    def _position(self, msg: link.Message, src: int) -> None:
+        if src not in self._searcher_ids:
+            return
+        lat, lon, hdg = msg.lat / 1e7, msg.lon / 1e7, msg.hdg / 100.0
+        if not (-90 <= lat <= 90 and -180 <= lon <= 180 and 0 <= hdg < 360):
+            self.stats["absurd_telemetry"] += 1
+            return
+        self.fixes[src] = Fix(msg.time_boot_ms, lat, lon, hdg)
+        self.latest_fix_ms = msg.time_boot_ms
+
+    def _traffic(self, msg: link.Message, src: int) -> None:
+        if msg.ICAO_address == self.cfg.ufv_icao and self.latest_fix_ms >= 0:
             self.ufv[self.latest_fix_ms] = (msg.lat / 1e7, msg.lon / 1e7, msg.heading / 100.0)
-        elif kind == "HEARTBEAT" and src in self.ids and msg.get_srcComponent() == 1:
+
+    def _mode(self, msg: link.Message, src: int) -> None:
+        if src in self._searcher_ids and msg.get_srcComponent() == 1:
             self.modes[src] = msg.custom_mode
             if msg.custom_mode == modes.AUTO and src in self.held:
                 self.held.discard(src)  # the operator handed it back
                 log.info("pilot: %d is back in AUTO; flying it again", src)
-        elif kind == "COMMAND_ACK" and msg.target_system == self.cfg.pilot_sysid:
+
+    def _answer(self, msg: link.Message, src: int) -> None:
+        if msg.target_system == self.cfg.pilot_sysid:
             self._ack(src, msg.command, msg.result)
-        elif kind == "STATUSTEXT" and src == self.cfg.sentinel_sysid:
-            text = msg.text.decode(errors="replace") if isinstance(msg.text, bytes) else str(msg.text)
-            if text == RUN_COMPLETE:
-                self.done = True
-            elif text.startswith("episode"):
-                self.outcomes.append(text)
-                number = text.split(":", 1)[0].removeprefix("episode").strip()
-                self.episode = int(number) + 1 if number.isdigit() else self.episode + 1
-                self.step = 0
+
+    def _text(self, msg: link.Message, src: int) -> None:
+        if src != self.cfg.sentinel_sysid:
+            return
+        text = msg.text.decode(errors="replace") if isinstance(msg.text, bytes) else str(msg.text)
+        if text == RUN_COMPLETE:
+            self.done = True
+        elif text.startswith("episode"):
+            self.outcomes.append(text)
+            number = text.split(":", 1)[0].removeprefix("episode").strip()
+            self.episode = int(number) + 1 if number.isdigit() else self.episode + 1
+            self.step = 0
 
     def _ack(self, sysid: int, command: int, result: int) -> None:
         p = self.pending.get((sysid, command))
         if p is None:
             self.stats["stray_ack"] += 1
             return
-        self.stats[f"ack_{result}"] += 1
+        self.stats[_ACK_KEYS.get(result) or f"ack_{result}"] += 1
         if result == link.RESULT_UNSUPPORTED and p.as_int:
             p.as_int, p.tries = False, 1  # older autopilots take it only as COMMAND_LONG
             self.stats["fallback_long"] += 1
@@ -257,11 +278,12 @@ class Pilot:
         if any(f is None or f.time_ms != latest for f in fixes):
             return
         self.decided_ms = latest
+        ufv = self.ufv[latest]
         for stale in [t for t in self.ufv if t < latest]:
             del self.ufv[stale]
-        states = self.sentinel.observe(self._picture(fixes, self.ufv[latest]))
+        states = self.sentinel.observe(self._picture(fixes, ufv))
         uniforms = decision_uniforms(self.seed, np.array([self.episode]), np.array([self.step]), len(self.ids))
-        actions = np.asarray(self.policy.act(states, uniforms))[0]
+        actions = np.asarray(self.policy.act(states, uniforms))[0].tolist()
         self.step += 1
         self.stats["decisions"] += 1
         for sysid, fix, a in zip(self.ids, fixes, actions):
@@ -269,27 +291,27 @@ class Pilot:
                 continue
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
-            self._guide(sysid, (0.0, float(course), self.cfg.turn_accel_ms2))
+            self._guide(sysid, (0.0, course, self.cfg.turn_accel_ms2))
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
         """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
-        frame, n = self.frame, len(fixes)
-        points = [(f.lat_deg, f.lon_deg, f.course_deg) for f in fixes] + [ufv]
-        xy = np.array([frame.point_to_plane(lat, lon) for lat, lon, _ in points])
-        heading = np.array([
-            (math.pi / 2.0 - (math.radians(c) + frame.point_north_rotation(lat, lon)) + math.pi) % (2 * math.pi)
-            - math.pi
-            for lat, lon, c in points
-        ])
+        to_plane, n = self.frame.point_plane_rotation, len(fixes)
+        flat: list[float] = []
+        heading: list[float] = []
+        for lat, lon, course in [*((f.lat_deg, f.lon_deg, f.course_deg) for f in fixes), ufv]:
+            x, y, rot = to_plane(lat, lon)
+            flat += (x, y)
+            heading.append(point_plane_heading(course, rot))
+        xy, h = np.array(flat).reshape(1, n + 1, 2), np.array(heading)
         return Truth(
-            searcher_xy=xy[None, :n],
-            searcher_heading=heading[None, :n],
-            ufv_xy=xy[None, n],
-            ufv_heading=heading[n:],
-            dest_xy=np.zeros((1, 2)),
-            entry_xy=np.zeros((1, 2)),
-            t=np.zeros(1, dtype=np.int64),
-            outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
+            searcher_xy=xy[:, :n],
+            searcher_heading=h[None, :n],
+            ufv_xy=xy[:, n],
+            ufv_heading=h[n:],
+            dest_xy=_ZERO_XY,
+            entry_xy=_ZERO_XY,
+            t=_ZERO_T,
+            outcome=_RUNNING,
             radius_km=0.0,
         )
 

@@ -16,7 +16,7 @@ FLIGHT_SW_VERSION = 0x04050000  # reported as ArduPlane 4.5 (the command semanti
 TEXT_LEN = 50
 
 
-@dataclass
+@dataclass(slots=True)
 class AircraftState:
     """What telemetry reports of an aircraft (true course and heading in degrees, SI units)."""
 
@@ -30,7 +30,7 @@ class AircraftState:
     pitch_rad: float = 0.0
 
 
-@dataclass
+@dataclass(slots=True)
 class TargetReport:
     """The UFV as non-cooperative traffic."""
 
@@ -44,7 +44,7 @@ class TargetReport:
 
 
 def deg_e7(value: float) -> int:
-    return int(round(value * 1e7))
+    return round(value * 1e7)
 
 
 def _clamp(value: float, lo: int, hi: int) -> int:
@@ -52,26 +52,27 @@ def _clamp(value: float, lo: int, hi: int) -> int:
 
 
 def _mm(value_m: float) -> int:
-    return _clamp(value_m * 1000.0, -(2**31), 2**31 - 1)
+    return max(-(2**31), min(2**31 - 1, round(value_m * 1000.0)))
 
 
 def _cdeg(course_deg: float) -> int:
-    return int(round(course_deg * 100)) % 36000
+    return round(course_deg * 100) % 36000
+
+
+# the hot messages, encoded positionally (`Codec.frame`) in the field order named here
+HEARTBEAT = link.layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
+GLOBAL_POSITION_INT = link.layout("GLOBAL_POSITION_INT", "time_boot_ms lat lon alt relative_alt vx vy vz hdg")
+ADSB_VEHICLE = link.layout(
+    "ADSB_VEHICLE",
+    "ICAO_address lat lon altitude_type altitude heading hor_velocity ver_velocity callsign emitter_type tslc flags"
+    " squawk",
+)
+_BASE_MODE = link.MODE_FLAG_CUSTOM | link.MODE_FLAG_ARMED | link.MODE_FLAG_STABILIZE
 
 
 def heartbeat(codec: link.Codec, mode: int) -> bytes:
-    base = link.MODE_FLAG_CUSTOM | link.MODE_FLAG_ARMED | link.MODE_FLAG_STABILIZE
-    if mode == modes.GUIDED:
-        base |= link.MODE_FLAG_GUIDED
-    return codec.encode(
-        "HEARTBEAT",
-        type=link.TYPE_FIXED_WING,
-        autopilot=link.AUTOPILOT_ARDUPILOTMEGA,
-        base_mode=base,
-        custom_mode=mode,
-        system_status=link.STATE_ACTIVE,
-        mavlink_version=3,
-    )
+    base = _BASE_MODE | link.MODE_FLAG_GUIDED if mode == modes.GUIDED else _BASE_MODE
+    return codec.frame(HEARTBEAT, link.TYPE_FIXED_WING, link.AUTOPILOT_ARDUPILOTMEGA, base, mode, link.STATE_ACTIVE, 3)
 
 
 def sys_status(codec: link.Codec) -> bytes:
@@ -114,17 +115,17 @@ def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt
     """GLOBAL_POSITION_INT: what the pilot and a ground station's map read (hdg = course over ground)."""
     course = math.radians(st.course_deg)
     v = st.groundspeed_ms * 100.0
-    return codec.encode(
-        "GLOBAL_POSITION_INT",
-        time_boot_ms=time_ms % 2**32,
-        lat=int(round(st.lat_deg * 1e7)),
-        lon=int(round(st.lon_deg * 1e7)),
-        alt=_mm(st.alt_m),
-        relative_alt=_mm(st.alt_m - home_alt_m),
-        vx=max(-32768, min(32767, round(v * math.cos(course)))),
-        vy=max(-32768, min(32767, round(v * math.sin(course)))),
-        vz=max(-32768, min(32767, round(-st.climb_ms * 100.0))),
-        hdg=int(round(st.course_deg * 100)) % 36000,
+    return codec.frame(
+        GLOBAL_POSITION_INT,
+        time_ms % 2**32,
+        round(st.lat_deg * 1e7),
+        round(st.lon_deg * 1e7),
+        _mm(st.alt_m),
+        _mm(st.alt_m - home_alt_m),
+        max(-32768, min(32767, round(v * math.cos(course)))),
+        max(-32768, min(32767, round(v * math.sin(course)))),
+        max(-32768, min(32767, round(-st.climb_ms * 100.0))),
+        round(st.course_deg * 100) % 36000,
     )
 
 
@@ -155,21 +156,21 @@ def vfr_hud(codec: link.Codec, st: AircraftState) -> bytes:
 
 
 def adsb(codec: link.Codec, target: TargetReport) -> bytes:
-    return codec.encode(
-        "ADSB_VEHICLE",
-        ICAO_address=target.icao,
-        lat=deg_e7(target.lat_deg),
-        lon=deg_e7(target.lon_deg),
-        altitude_type=link.ADSB_ALTITUDE_GEOMETRIC,
-        altitude=_mm(target.alt_m),
-        heading=_cdeg(target.course_deg),
-        hor_velocity=_clamp(target.speed_ms * 100, 0, 65535),
-        ver_velocity=0,
-        callsign=target.callsign.encode()[:8],
-        emitter_type=link.ADSB_EMITTER_UAV,
-        tslc=0,
-        flags=link.ADSB_FLAGS,
-        squawk=0o1200,
+    return codec.frame(
+        ADSB_VEHICLE,
+        target.icao,
+        deg_e7(target.lat_deg),
+        deg_e7(target.lon_deg),
+        link.ADSB_ALTITUDE_GEOMETRIC,
+        _mm(target.alt_m),
+        _cdeg(target.course_deg),
+        _clamp(target.speed_ms * 100, 0, 65535),
+        0,
+        target.callsign.encode()[:8],
+        link.ADSB_EMITTER_UAV,
+        0,
+        link.ADSB_FLAGS,
+        0o1200,
     )
 
 

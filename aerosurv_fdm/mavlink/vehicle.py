@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from aerosurv_fdm.mavlink import ftp, link, modes, params, telemetry
-from aerosurv_fdm.mavlink.control import Control, Guidance, Verdict
+from aerosurv_fdm.mavlink.control import ACCEPTED, Control, Guidance, Verdict
 from aerosurv_fdm.mavlink.link import Message
 from aerosurv_fdm.mavlink.mission_items import MissionLists, goto_position, is_guided_goto
 from aerosurv_fdm.mavlink.streams import Streams
@@ -26,6 +26,8 @@ HEADING_TYPE_COURSE, HEADING_TYPE_HEADING = 0, 1
 MAX_ORBIT_M = 32767.0  # the largest WP_LOITER_RAD; a go-to's own radius may not exceed it either
 COMPID_AUTOPILOT = 1
 STREAMED_ON_REQUEST = frozenset({"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS"})
+CMD_GUIDED_CHANGE_HEADING = link.CMD_GUIDED_CHANGE_HEADING
+COMMAND_ACK = link.layout("COMMAND_ACK", "command result progress result_param2 target_system target_component")
 MISSION_RESULT = {  # MAV_RESULT of a refused guided go-to -> MAV_MISSION_RESULT
     link.RESULT_DENIED: link.MISSION_INVALID,
     link.RESULT_FAILED: link.MISSION_DENIED,
@@ -41,7 +43,7 @@ def valid_latlon(lat: float, lon: float) -> bool:
     return _finite(lat, lon) and -90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0 and (lat, lon) != (0.0, 0.0)
 
 
-@dataclass
+@dataclass(slots=True)
 class Reply:
     """What one message caused: frames for its link, frames for every link, and what the fleet must apply."""
 
@@ -99,15 +101,7 @@ class VehicleEndpoint:
         return telemetry.statustext(self.codec, text, severity, self._text_id)
 
     def _ack(self, msg: Message, command: int, result: int) -> bytes:
-        return self.codec.encode(
-            "COMMAND_ACK",
-            command=command,
-            result=result,
-            progress=0,
-            result_param2=0,
-            target_system=msg.get_srcSystem(),
-            target_component=msg.get_srcComponent(),
-        )
+        return self.codec.frame(COMMAND_ACK, command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
 
     def for_me(self, msg: Message) -> bool:
         """True if the message is addressed to this vehicle's autopilot (or to all components)."""
@@ -190,8 +184,11 @@ class VehicleEndpoint:
         p1, p2, p3 = msg.param1, msg.param2, msg.param3
         control = self.control
         before = self._before()
-        if cmd == link.CMD_GUIDED_CHANGE_HEADING:  # the pilot's hot path
-            return self._verdict(msg, cmd, self._heading(p1, p2, p3, src), before)
+        if cmd == CMD_GUIDED_CHANGE_HEADING:
+            verdict = self._heading(p1, p2, p3, src)
+            if verdict is ACCEPTED and src == self.pilot:  # the pilot's every decision: only the course changed
+                return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED)], guidance_changed=True)
+            return self._verdict(msg, cmd, verdict, before)
         if cmd == link.CMD_DO_SET_MODE:
             verdict = (
                 control.set_mode(p2, src)
@@ -210,7 +207,7 @@ class VehicleEndpoint:
             verdict = control.set_mode(modes.AUTO, src)
         elif cmd == link.CMD_COMPONENT_ARM_DISARM:
             verdict = (
-                Verdict(link.RESULT_ACCEPTED)
+                ACCEPTED
                 if p1 == 1.0
                 else Verdict(link.RESULT_DENIED, "airborne: disarming in flight is refused")
             )
@@ -221,7 +218,7 @@ class VehicleEndpoint:
             verdict = Verdict(link.RESULT_DENIED, "home is the start position of the episode")
         elif cmd == link.CMD_SET_MESSAGE_INTERVAL:
             why = streams.set_interval(self.sysid, p1, p2, now)
-            verdict = Verdict(link.RESULT_DENIED, why) if why else Verdict(link.RESULT_ACCEPTED)
+            verdict = Verdict(link.RESULT_DENIED, why) if why else ACCEPTED
         else:
             return self._request(msg, cmd, p1, streams)
         return self._verdict(msg, cmd, verdict, before)
@@ -251,9 +248,9 @@ class VehicleEndpoint:
         """GUIDED_CHANGE_HEADING, ArduPlane semantics: course over ground (or heading), held until changed."""
         if heading_type not in (HEADING_TYPE_COURSE, HEADING_TYPE_HEADING):
             return Verdict(link.RESULT_DENIED, f"heading type {heading_type:g}: 0 (course) or 1 (heading)")
-        if not _finite(heading, accel) or not 0.0 <= heading < 360.0:
+        if not (math.isfinite(heading) and math.isfinite(accel) and 0.0 <= heading < 360.0):
             return Verdict(link.RESULT_DENIED, f"course {heading:g}: must be in [0, 360)")
-        return self.control.guide(Guidance("course", course_deg=float(heading)), src)
+        return self.control.guide(Guidance("course", float(heading)), src)
 
     def _reposition(self, change_mode: int, radius_m: float, lat: float, lon: float, src: int) -> Verdict:
         """Fly to a point and orbit it (radius param3 if given, else WP_LOITER_RAD; negative: counter-clockwise)."""
