@@ -144,3 +144,36 @@ def test_switches_to_guided_before_sending_the_course():
         theirs.send(_ack(c, link.RESULT_ACCEPTED))
     pilot.poll()
     assert [c.command for c in _commands(theirs)] == [link.CMD_GUIDED_CHANGE_HEADING] * 3
+
+
+def test_decision_points_continue_across_the_wrap_of_time_boot_ms():
+    pilot, theirs = _pilot()
+    wrap = 360_000 * (2**32 // 360_000)  # the fleet's time_boot_ms wraps at a multiple of the decision step
+    _heartbeats(theirs)
+    _burst(theirs, wrap - 360_000)
+    pilot.poll()
+    _burst(theirs, 0)  # the next decision point, after the wrap
+    pilot.poll()
+    assert pilot.stats["decisions"] == 2
+    _burst(theirs, wrap - 360_000)  # a late copy of the one before: not a new decision
+    pilot.poll()
+    assert pilot.stats["decisions"] == 2
+
+
+def test_the_fleet_stamps_decision_points_as_multiples_of_the_step_after_the_wrap():
+    from aerosurv_fdm.mavlink.fleet import Fleet
+    from aerosurv_fdm.mavlink.flight import make_flight
+    from aerosurv_fdm.world.episodes import draw_episodes, rng
+
+    mission = mission_mod.loads("", "<test>")
+    flight = make_flight(mission, "kinematic")
+    fleet = Fleet(mission, flight)
+    ours, theirs = link.memory_pair()
+    fleet.add_link("pilot", ours)
+    flight.reset(draw_episodes(rng(1, "episodes"), 1))
+    steps = 2**32 // 360_000
+    fleet.sim_s = (steps + 3) * 360.0  # 49.7 days of flight and three decision steps
+    fleet.decision_burst()
+    msgs = [m for d in theirs.recv() for m in link.Parser().feed(d)]
+    stamps = {m.time_boot_ms for m in msgs if m.get_type() == "GLOBAL_POSITION_INT"}
+    assert stamps == {3 * 360_000}

@@ -104,6 +104,7 @@ class Fleet:
         self.peers: list[Callable[[], None]] = []  # in-process clients polled while the fleet waits
         self.stats: Counter[str] = Counter()
         self.sim_s = 0.0
+        self._wrap_ms = telemetry.boot_wrap_ms(flight.dt_s)
         self._expected: tuple[Port, int, str] | None = None
         self.on_decision: Callable[[Flight], None] | None = None  # at every decision point, and at the end
 
@@ -151,7 +152,7 @@ class Fleet:
         key = (sysid, name)
         if key in made:
             return made[key]
-        v, time_ms = self.vehicles[sysid], int(self.sim_s * 1000.0)
+        v, time_ms = self.vehicles[sysid], int(self.sim_s * 1000.0) % self._wrap_ms
         if name == "HEARTBEAT":
             frame = telemetry.heartbeat(v.codec, v.mode)
         elif name == "SYS_STATUS":
@@ -197,7 +198,7 @@ class Fleet:
         """
         if not self.ports and self.tlog is None:
             return
-        time_ms = int(round(self.sim_s * 1000.0))
+        time_ms = round(self.sim_s * 1000.0) % self._wrap_ms
         frames = [
             telemetry.global_position(v.codec, st, time_ms, v.home.alt_m)
             for v, st in zip(self.searchers, self.flight.searchers())

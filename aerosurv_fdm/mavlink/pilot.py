@@ -26,7 +26,7 @@ import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading
-from aerosurv_fdm.mavlink import link, modes
+from aerosurv_fdm.mavlink import link, modes, telemetry
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
 from aerosurv_fdm.policies import Policy
@@ -94,6 +94,7 @@ class Pilot:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
         self.deltas_deg = [float(d) for d in deltas_deg]
         self.dt_ms = int(round(dt_s * 1000))
+        self._wrap_ms = telemetry.boot_wrap_ms(dt_s)
         self.transport, self.seed = transport, seed
         self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
         self.parser = link.Parser(key, ignore=NOT_READ)
@@ -272,14 +273,14 @@ class Pilot:
 
     def _maybe_decide(self) -> None:
         latest = self.latest_fix_ms
-        if latest <= self.decided_ms or latest % self.dt_ms != 0 or latest not in self.ufv:
+        if latest % self.dt_ms != 0 or latest not in self.ufv or not self._after(latest, self.decided_ms):
             return
         fixes = [self.fixes.get(s) for s in self.ids]
         if any(f is None or f.time_ms != latest for f in fixes):
             return
         self.decided_ms = latest
         ufv = self.ufv[latest]
-        for stale in [t for t in self.ufv if t < latest]:
+        for stale in [t for t in self.ufv if not self._after(t, latest)]:
             del self.ufv[stale]
         states = self.sentinel.observe(self._picture(fixes, ufv))
         uniforms = decision_uniforms(self.seed, np.array([self.episode]), np.array([self.step]), len(self.ids))
@@ -292,6 +293,10 @@ class Pilot:
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
             self._guide(sysid, (0.0, course, self.cfg.turn_accel_ms2))
+
+    def _after(self, time_ms: int, than_ms: int) -> bool:
+        """True if fleet time `time_ms` is later than `than_ms` (-1: nothing yet), across time_boot_ms's wrap."""
+        return than_ms < 0 or 0 < (time_ms - than_ms) % self._wrap_ms < self._wrap_ms // 2
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
         """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""

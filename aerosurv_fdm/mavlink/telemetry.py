@@ -43,6 +43,13 @@ class TargetReport:
     callsign: str = "UFV1"
 
 
+def boot_wrap_ms(dt_s: float) -> int:
+    """Where the fleet's time_boot_ms (a uint32, 49.7 days) wraps: the largest multiple of the decision step
+    that fits, so that decision points stay multiples of the step however long a run flies."""
+    dt_ms = round(dt_s * 1000)
+    return dt_ms * (2**32 // dt_ms)
+
+
 def deg_e7(value: float) -> int:
     return round(value * 1e7)
 
