@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+import pytest
 from pymavlink.dialects.v20 import ardupilotmega as reference
 
 from aerosurv_fdm.mavlink import link
@@ -25,7 +26,10 @@ MESSAGES = [
                            approach_x=0.0, approach_y=0.0, approach_z=0.0, time_usec=7)),
     ("PARAM_VALUE", dict(param_id=b"ROLL_LIMIT_DEG", param_value=30.0, param_type=9, param_count=12,
                          param_index=3)),
+    ("COMMAND_LONG", dict(target_system=3, target_component=1, command=176, confirmation=1, param1=1.0,
+                          param2=15.0, param3=0.0, param4=0.0, param5=0.0, param6=0.0, param7=0.0)),
 ]
+HOT = ("HEARTBEAT", "GLOBAL_POSITION_INT", "ADSB_VEHICLE", "COMMAND_INT", "COMMAND_LONG", "COMMAND_ACK")
 
 
 def _pymavlink(sysid: int, key: bytes | None, stamp: int) -> reference.MAVLink:
@@ -45,6 +49,41 @@ def test_frames_are_byte_identical_to_pymavlink_signed_or_not():
                 expected = reference.mavlink_map[link.message_id(name)](**fields).pack(theirs)
                 theirs.seq = (theirs.seq + 1) % 256
                 assert ours.encode(name, **fields) == expected, name
+
+
+def test_positional_frames_of_the_hot_messages_are_byte_identical_to_pymavlink():
+    fields_of = dict(MESSAGES)
+    for key in (None, os.urandom(32)):
+        ours = link.Codec(7, 1, key, link_id=4, timestamp=10**12)
+        theirs = _pymavlink(7, key, 10**12)
+        for name in HOT:
+            lay = link.layout(name)
+            fields = fields_of[name]
+            expected = reference.mavlink_map[lay.msgid](**fields).pack(theirs)
+            theirs.seq = (theirs.seq + 1) % 256
+            assert ours.frame(lay, *(fields[f] for f in lay.fields)) == expected, name
+
+
+def test_a_caller_naming_the_wrong_field_order_fails_at_once():
+    assert link.layout("COMMAND_ACK", "command result progress result_param2 target_system target_component")
+    with pytest.raises(RuntimeError, match="fields are"):
+        link.layout("COMMAND_ACK", "result command progress result_param2 target_system target_component")
+    with pytest.raises(TypeError, match="array"):
+        link.Codec(1, 1).frame(link.layout("HOME_POSITION"), *range(11))
+
+
+def test_decoded_hot_messages_read_as_pymavlink_reads_them():
+    codec = link.Codec(9, 1)
+    for name in HOT:
+        frame = codec.encode(name, **dict(MESSAGES)[name])
+        (ours,) = link.Parser().feed(frame)
+        theirs = reference.MAVLink(None).parse_buffer(frame)[0]
+        assert ours.get_type() == theirs.get_type() == name
+        assert ours.get_msgId() == theirs.get_msgId() and ours.get_seq() == theirs.get_seq()
+        assert (ours.get_srcSystem(), ours.get_srcComponent()) == (theirs.get_srcSystem(), theirs.get_srcComponent())
+        for field in theirs.get_fieldnames():
+            assert getattr(ours, field) == getattr(theirs, field), (name, field)
+        assert bytes(ours.get_msgbuf()) == bytes(theirs.get_msgbuf()) and not link.is_signed(ours)
 
 
 def _reference_parse(datagram: bytes) -> list:

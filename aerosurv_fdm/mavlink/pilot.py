@@ -60,9 +60,6 @@ class Pending:
 
 
 _ACK_KEYS = {r: f"ack_{r}" for r in range(10)}  # the counter of each MAV_RESULT, named once
-_ZERO_XY = np.zeros((1, 2))  # the picture's fields the sentinel does not read
-_ZERO_T = np.zeros(1, dtype=np.int64)
-_RUNNING = np.full(1, Outcome.RUNNING, dtype=np.int8)
 
 # the pilot's own messages, encoded positionally (`Codec.frame`) in the field order named here
 COMMAND_INT = link.layout(
@@ -123,6 +120,21 @@ class Pilot:
         self.done = False
         self._next_heartbeat = 0.0
         self._now = 0.0
+        self._counters = np.zeros(2, dtype=np.int64)  # (episode, step) of a decision, as decision_uniforms takes them
+        # the picture the sentinel observes: searchers then the UFV, rewritten at every decision point
+        xy, heading = np.zeros((1, n + 1, 2)), np.zeros((1, n + 1))
+        self._xy, self._heading = xy.reshape(-1), heading.reshape(-1)
+        self._truth = Truth(
+            searcher_xy=xy[:, :n],
+            searcher_heading=heading[:, :n],
+            ufv_xy=xy[:, n],
+            ufv_heading=heading[0, n:],
+            dest_xy=np.zeros((1, 2)),  # what the sentinel does not read
+            entry_xy=np.zeros((1, 2)),
+            t=np.zeros(1, dtype=np.int64),
+            outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
+            radius_km=0.0,
+        )
 
     # --- output ---------------------------------------------------------------------------------
 
@@ -283,7 +295,8 @@ class Pilot:
         for stale in [t for t in self.ufv if not self._after(t, latest)]:
             del self.ufv[stale]
         states = self.sentinel.observe(self._picture(fixes, ufv))
-        uniforms = decision_uniforms(self.seed, np.array([self.episode]), np.array([self.step]), len(self.ids))
+        self._counters[:] = self.episode, self.step
+        uniforms = decision_uniforms(self.seed, self._counters[:1], self._counters[1:], len(self.ids))
         actions = np.asarray(self.policy.act(states, uniforms))[0].tolist()
         self.step += 1
         self.stats["decisions"] += 1
@@ -299,26 +312,17 @@ class Pilot:
         return than_ms < 0 or 0 < (time_ms - than_ms) % self._wrap_ms < self._wrap_ms // 2
 
     def _picture(self, fixes: list[Fix], ufv: tuple[float, float, float]) -> Truth:
-        """A one-episode Truth built from telemetry alone (fields the sentinel does not read are zero)."""
-        to_plane, n = self.frame.point_plane_rotation, len(fixes)
+        """The one-episode Truth of this decision point, from telemetry alone (written into the pilot's own)."""
+        to_plane = self.frame.point_plane_rotation
         flat: list[float] = []
         heading: list[float] = []
         for lat, lon, course in [*((f.lat_deg, f.lon_deg, f.course_deg) for f in fixes), ufv]:
             x, y, rot = to_plane(lat, lon)
             flat += (x, y)
             heading.append(point_plane_heading(course, rot))
-        xy, h = np.array(flat).reshape(1, n + 1, 2), np.array(heading)
-        return Truth(
-            searcher_xy=xy[:, :n],
-            searcher_heading=h[None, :n],
-            ufv_xy=xy[:, n],
-            ufv_heading=h[n:],
-            dest_xy=_ZERO_XY,
-            entry_xy=_ZERO_XY,
-            t=_ZERO_T,
-            outcome=_RUNNING,
-            radius_km=0.0,
-        )
+        self._xy[:] = flat
+        self._heading[:] = heading
+        return self._truth
 
     def run(self, idle_timeout_s: float = 30.0, what: str = "the fleet") -> None:
         """Own-process loop: poll until the fleet announces the end; an AerosurvError after a silence."""

@@ -120,18 +120,17 @@ def gps_raw(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
 
 def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt_m: float) -> bytes:
     """GLOBAL_POSITION_INT: what the pilot and a ground station's map read (hdg = course over ground)."""
-    course = math.radians(st.course_deg)
-    v = st.groundspeed_ms * 100.0
+    course, v, alt_mm = math.radians(st.course_deg), st.groundspeed_ms * 100.0, st.alt_m * 1000.0
     return codec.frame(
         GLOBAL_POSITION_INT,
         time_ms % 2**32,
         round(st.lat_deg * 1e7),
         round(st.lon_deg * 1e7),
-        _mm(st.alt_m),
-        _mm(st.alt_m - home_alt_m),
+        max(-(2**31), min(2**31 - 1, round(alt_mm))),
+        max(-(2**31), min(2**31 - 1, round((st.alt_m - home_alt_m) * 1000.0))),
         max(-32768, min(32767, round(v * math.cos(course)))),
         max(-32768, min(32767, round(v * math.sin(course)))),
-        max(-32768, min(32767, round(-st.climb_ms * 100.0))),
+        max(-32768, min(32767, round(st.climb_ms * -100.0))),
         round(st.course_deg * 100) % 36000,
     )
 
