@@ -28,8 +28,9 @@ from aerosurv_fdm import parallel
 from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.learn.trainer import Trainer, with_seed
+from aerosurv_fdm.learn.trainer import with_seed
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.pipeline import LEARNERS, TrainingProgress
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.backends import make_world
 from aerosurv_fdm.world.episodes import draw_episodes, rng
@@ -155,27 +156,21 @@ def read_metrics(run_dir: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
-def _trainer(run: Run, progress: parallel.Ticker | None) -> Any:
-    """The run's learner (the mission's training.learner), reporting trained episodes to `progress`."""
-    def report(done: int, total: int, success: float) -> None:
-        if progress:
-            progress.update(done, f"{run.label}, seed {run.mission.seed}")
-
-    if run.mission.training.learner == "mappo":
-        from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
-
-        return MappoTrainer(run.mission, run.run_dir, episodes=run.episodes, progress=report)
-    return Trainer(run.mission, run.run_dir, episodes=run.episodes, progress=report)
+def _report(run: Run, progress: parallel.Ticker | None) -> TrainingProgress | None:
+    """The learner's progress (episodes done) as the sweep's, labelled with the run."""
+    if progress is None:
+        return None
+    return lambda done, total, success: progress.update(done, f"{run.label}, seed {run.mission.seed}")
 
 
 def train_and_evaluate(run: Run, progress: parallel.Ticker | None = None) -> dict[str, Any]:
-    """A parallel.Task: the finished run's record, else train (resuming) and evaluate, then write the record."""
+    """A parallel.Task: the finished run's record, else train (resuming) with the mission's learner and
+    evaluate the policy it hands back (as `aerosurv run` does), then write the record."""
     record = finished(run)
     if record is not None:
         return {**record, "status": "finished before"}
     before = int(read_metrics(run.run_dir)[-1]["episode_end"]) if (run.run_dir / "metrics.csv").exists() else 0
-    trainer = _trainer(run, progress)
-    trainer.run(resume=True)
+    trained = LEARNERS[run.mission.training.learner](run.mission, run.run_dir, run.episodes, _report(run, progress))
     rows = read_metrics(run.run_dir)
     record = {"mission": run.mission.name, "point": dict(run.point), "seed": run.mission.seed,
               "learner": run.mission.training.learner, "mission_hash": _hash(run.mission),
@@ -185,7 +180,7 @@ def train_and_evaluate(run: Run, progress: parallel.Ticker | None = None) -> dic
     if run.eval_episodes:
         seed = run.mission.seed + 1  # episodes the training never saw, as `aerosurv run` does
         with deferred_interrupt():  # Ctrl-C after the evaluation (seconds), never inside a compiled kernel
-            result = evaluate(partial(make_world, run.mission), trainer.policy(), Sentinel.for_mission(run.mission),
+            result = evaluate(partial(make_world, run.mission), trained.policy, Sentinel.for_mission(run.mission),
                               draw_episodes(rng(seed, "episodes"), run.eval_episodes), seed)
         record["evaluation"] = {o: result.rates()[f"{o}_rate"] for o in OUTCOMES} | {"seed": seed}
     tmp = run.run_dir / f"{RESULT}.tmp"

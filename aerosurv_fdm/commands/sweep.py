@@ -14,7 +14,14 @@ import sys
 from pathlib import Path
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm.commands.common import RUNS_DIR, add_mission_argument, emit, positive_int, resume_command
+from aerosurv_fdm.commands.common import (
+    RUNS_DIR,
+    add_mission_argument,
+    emit,
+    non_negative_int,
+    positive_int,
+    resume_command,
+)
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import Interrupted
 from aerosurv_fdm.progress import Progress
@@ -33,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="psev or mappo (default: the mission's training.learner)")
     p.add_argument("--episodes", type=positive_int, default=None,
                    help="training episodes per run (default: the mission's plan)")
-    p.add_argument("--eval-episodes", type=int, default=5000,
+    p.add_argument("--eval-episodes", type=non_negative_int, default=5000,
                    help="evaluation episodes per trained run, on new episodes (default 5000; 0: none)")
     p.add_argument("--out", default=None, help="sweep folder (default runs/sweep-<mission>)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
@@ -45,8 +52,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 def main(args: argparse.Namespace) -> int:
     from aerosurv_fdm import sweep  # the learners and the evaluation only when a sweep runs
 
-    if args.eval_episodes < 0:
-        raise sweep.SweepError(f"--eval-episodes must be 0 or more, got {args.eval_episodes}")
     workers = workers_of(args)
     overrides = (*args.overrides, *([f"training.learner={args.learner}"] if args.learner else ()))
     name = mission_mod.load(args.mission, overrides).name
