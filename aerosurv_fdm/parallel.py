@@ -241,8 +241,8 @@ def _connect(workers: Workers) -> tuple[Any, bool]:
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no usage report over the network
     quiet: dict[str, Any] = {"logging_level": logging.ERROR, "log_to_driver": False}
     try:
-        if workers.address is None:
-            ray.init(num_cpus=workers.count, include_dashboard=False, **quiet)
+        if workers.address is None:  # "local": a new instance even when `ray start` left one running here
+            ray.init(address="local", num_cpus=workers.count, include_dashboard=False, **quiet)
         else:
             ray.init(address=workers.address, **quiet)
     except (ConnectionError, RuntimeError, ValueError, TimeoutError) as exc:

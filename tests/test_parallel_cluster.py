@@ -24,6 +24,8 @@ def test_an_evaluation_over_two_nodes_gives_the_serial_episodes(tmp_path):
         spread = subprocess.run([*cmd, "--per-episode", str(tmp_path / "cluster.csv"), "--workers", "2",
                                  "--ray-address", "auto"], capture_output=True, text=True, timeout=300,
                                 env=cluster.env)
+        local = subprocess.run([*cmd, "--episodes", "2", "--workers", "2"], capture_output=True, text=True,
+                               timeout=300, env=cluster.env)
     finally:
         cluster.stop()
     assert not cluster.pids(), "processes of the test cluster are still running"
@@ -31,3 +33,5 @@ def test_an_evaluation_over_two_nodes_gives_the_serial_episodes(tmp_path):
     report = json.loads(spread.stdout.strip().splitlines()[-1])
     assert report["ray"]["nodes"] == 2 and report["ray"]["tasks"] == 6
     assert (tmp_path / "cluster.csv").read_text() == (tmp_path / "serial.csv").read_text()
+    assert local.returncode == 0, local.stderr  # without --ray-address: its own local instance, not the cluster
+    assert json.loads(local.stdout.strip().splitlines()[-1])["ray"]["nodes"] == 1
