@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 FLIGHT_ERROR = -1  # outcome of an episode a FlightError stopped: counted, never dropped
 BATCH = {"kinematic": 100_000, "jsbsim": 1}  # episodes per world: the kinematic kernels vectorise, JSBSim does not
 # Seconds of one paper-cond2 episode (pursuit) on this 2-core machine: they set the chunk size.
-# kinematic: tools/bench_world.py (283 000 episodes/s); jsbsim: tools/bench_ray.py (workers 1).
+# kinematic: tools/bench_world.py (283 000 episodes/s); jsbsim: tools/bench_jsbsim.py (1.08 s mean).
 EPISODE_S = {"kinematic": 3.5e-6, "jsbsim": 1.1}
 
 

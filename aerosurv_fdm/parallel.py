@@ -29,9 +29,9 @@ from aerosurv_fdm.errors import AerosurvError
 
 RAY_REQUIREMENT = "ray[client]==2.58.0"
 MAX_RETRIES = 3  # a task whose worker dies (OOM, kill -9, lost node) runs again, up to this often
-# Ray's cost per task round trip with tasks queued ahead (tools/bench_ray.py, 2-core machine):
-# it sets the smallest chunk that keeps the overhead under OVERHEAD_BUDGET of the work.
-TASK_OVERHEAD_S = 0.002
+# Ray's cost per task with tasks queued ahead, per worker: 3.9-4.5 ms measured by tools/bench_ray.py on
+# the (loaded) 2-core machine. It sets the fewest items per task that keep it under OVERHEAD_BUDGET.
+TASK_OVERHEAD_S = 0.004
 OVERHEAD_BUDGET = 0.05
 
 Item = TypeVar("Item")

@@ -107,8 +107,9 @@ def main(argv: list[str] | None = None) -> int:
           f"({serial.wall_s / (wall + runner.startup_s):.2f}x with the start-up); identical outcomes: {same}",
           file=sys.stderr)
     inside = placement.busy_s / args.episodes
-    print(f"an episode took {inside:.3f} s inside a worker (in-process: {c:.3f} s); above it, the workers "
-          "shared their cores with other load", file=sys.stderr)
+    busy = placement.busy_s / (args.workers * wall)
+    print(f"the workers ran episodes {100 * busy:.1f} % of the time; an episode took {inside:.3f} s inside a "
+          f"worker (in-process: {c:.3f} s): more means the cores were shared with other load", file=sys.stderr)
     print(f"Ray per task: {1e3 * o_pipelined:.2f} ms pipelined, {1e3 * o_alone:.2f} ms one at a time; "
           f"first result after {first:.2f} s ({cold:.2f} s more than an episode: a fresh worker loading the "
           f"code); a worker's first task runs {warm:.2f} s longer than its others", file=sys.stderr)
@@ -129,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
             "speedup_with_startup": round(serial.wall_s / (wall + runner.startup_s), 3), "identical": same,
             "tasks": placement.tasks, "chunk": chunk, "first_task_extra_s": round(warm, 3),
             "first_result_s": round(first, 3), "worker_cold_start_s": round(cold, 3),
-            "per_episode_in_worker_s": round(inside, 4),
+            "per_episode_in_worker_s": round(inside, 4), "worker_busy_share": round(busy, 4),
             "overhead_per_task_ms": {"pipelined": round(1e3 * o_pipelined, 3), "alone": round(1e3 * o_alone, 3)},
             "forecast": {"episodes": args.forecast, "cores": table}, "wall_total_s": round(total, 1),
             "load_average": {"before": load_before[0], "after": load_after[0], "cores": os.cpu_count()},
