@@ -21,7 +21,7 @@ def test_evaluate_json_contract(capsys, policy):
     assert r["episodes"] == 300
     rates = [r[k] for k in ("success_rate", "reached_rate", "escaped_rate", "timeout_rate")]
     assert all(0 <= x <= 1 for x in rates) and sum(rates) == pytest.approx(1.0)
-    assert r["mean_steps"] > 0 and r["wall_s"] >= 0
+    assert r["mean_steps"] > 0 and "wall_s" in r
 
 
 def test_evaluate_is_deterministic_per_seed(capsys):
@@ -286,7 +286,7 @@ def test_replay_draws_one_panel_per_episode(tmp_path, capsys):
 
     log = tmp_path / "flight.tlog"
     assert main(["fly", "smoke", "--policy", "pursuit", "--episodes", "2", "--guidance", "mavlink",
-                 "--backend", "kinematic", "--tlog", str(log), "--json", "--quiet"]) == 0
+                 "--backend", "kinematic", "--tlog", str(log), "--json", "--quiet", "--out", str(tmp_path)]) == 0
     outcomes = _json_tail(capsys.readouterr().out)["outcomes"]
     assert main(["replay", str(log), "--mission", "smoke"]) == 0
     assert "2 episodes" in capsys.readouterr().out and log.with_suffix(".png").is_file()

@@ -65,11 +65,11 @@ def test_fly_in_jsbsim_writes_logs(run, tmp_path, capsys):
     assert (out / "episode000-jsbsim-vs-kinematic.png").exists()
 
 
-def test_fly_over_mavlink_matches_direct_guidance(run, capsys):
+def test_fly_over_mavlink_matches_direct_guidance(run, tmp_path, capsys):
     outcomes = []
     for guidance in ("direct", "mavlink"):
         assert main(["fly", "paper-cond2", "--policy", str(run), "--backend", "kinematic", "--guidance", guidance,
-                     "--episodes", "4", "--json", "--quiet"]) == 0
+                     "--episodes", "4", "--json", "--quiet", "--out", str(tmp_path / guidance)]) == 0
         outcomes.append(_json_tail(capsys.readouterr().out)["outcomes"])
     assert outcomes[0] == outcomes[1] and len(outcomes[0]) == 4
 
@@ -91,3 +91,12 @@ def test_a_wrong_mappo_field_is_located(tmp_path, capsys):
     bad.write_text("training:\n  learner: ppo\n")
     assert main(["check", str(bad)]) == 2
     assert "training.learner" in capsys.readouterr().err
+
+
+def test_run_trains_the_missions_learner(tmp_path, capsys):
+    assert main(["run", "paper-cond2", "--episodes", "128", "--eval-episodes", "50", "--fly-episodes", "1",
+                 "--plot-episodes", "0", "--out", str(tmp_path / "r"), "--json", "--quiet",
+                 *_sets("training.learner=mappo", *TINY)]) == 0
+    r = _json_tail(capsys.readouterr().out)
+    assert r["training"]["learner"] == "mappo" and r["training"]["episodes"] == 128
+    assert set(r["evaluation"]) == {"trained", "random", "pursuit", "intercept"} and len(r["jsbsim"]["outcomes"]) == 1

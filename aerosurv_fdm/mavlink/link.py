@@ -15,10 +15,14 @@ import os
 
 os.environ["MAVLINK20"] = "1"  # before the dialect import: MAVLink 2 framing and signing
 
+import binascii  # noqa: E402
+import errno  # noqa: E402
 import hashlib  # noqa: E402
 import hmac  # noqa: E402
+import inspect  # noqa: E402
 import ipaddress  # noqa: E402
 import logging  # noqa: E402
+import operator  # noqa: E402
 import select  # noqa: E402
 import socket  # noqa: E402
 import struct  # noqa: E402
@@ -28,6 +32,8 @@ from collections.abc import Iterable  # noqa: E402
 from typing import Any, Protocol  # noqa: E402
 
 from pymavlink.dialects.v20 import ardupilotmega as _mav  # noqa: E402
+
+from aerosurv_fdm.errors import AerosurvError  # noqa: E402
 
 Message = Any  # a pymavlink message object; typed loosely so no other module needs pymavlink
 log = logging.getLogger("aerosurv.mavlink")
@@ -75,11 +81,39 @@ RESULT_TEMPORARILY_REJECTED = _mav.MAV_RESULT_TEMPORARILY_REJECTED
 MSG_ID_SET_MODE = _mav.MAVLINK_MSG_ID_SET_MODE
 MSG_ID_AUTOPILOT_VERSION = _mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION
 MSG_ID_HOME_POSITION = _mav.MAVLINK_MSG_ID_HOME_POSITION
-CAPABILITIES = (
+CMD_NAV_WAYPOINT = _mav.MAV_CMD_NAV_WAYPOINT
+CMD_NAV_LOITER_UNLIM = _mav.MAV_CMD_NAV_LOITER_UNLIM
+CMD_NAV_RETURN_TO_LAUNCH = _mav.MAV_CMD_NAV_RETURN_TO_LAUNCH
+CMD_NAV_FENCE_CIRCLE_INCLUSION = _mav.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION
+CMD_NAV_RALLY_POINT = _mav.MAV_CMD_NAV_RALLY_POINT
+CMD_MISSION_START = _mav.MAV_CMD_MISSION_START
+CMD_COMPONENT_ARM_DISARM = _mav.MAV_CMD_COMPONENT_ARM_DISARM
+CMD_DO_CHANGE_SPEED = _mav.MAV_CMD_DO_CHANGE_SPEED
+CMD_DO_SET_HOME = _mav.MAV_CMD_DO_SET_HOME
+CMD_SET_MESSAGE_INTERVAL = _mav.MAV_CMD_SET_MESSAGE_INTERVAL
+CMD_GET_MESSAGE_INTERVAL = _mav.MAV_CMD_GET_MESSAGE_INTERVAL
+
+MISSION_TYPE_MISSION = _mav.MAV_MISSION_TYPE_MISSION
+MISSION_TYPE_FENCE = _mav.MAV_MISSION_TYPE_FENCE
+MISSION_TYPE_RALLY = _mav.MAV_MISSION_TYPE_RALLY
+MISSION_ACCEPTED = _mav.MAV_MISSION_ACCEPTED
+MISSION_DENIED = _mav.MAV_MISSION_DENIED
+MISSION_UNSUPPORTED = _mav.MAV_MISSION_UNSUPPORTED
+MISSION_INVALID_SEQUENCE = _mav.MAV_MISSION_INVALID_SEQUENCE
+MISSION_INVALID = _mav.MAV_MISSION_INVALID
+
+SEVERITY_WARNING = _mav.MAV_SEVERITY_WARNING
+SEVERITY_INFO = _mav.MAV_SEVERITY_INFO
+
+CAPABILITIES = (  # what the vehicles really do (AUTOPILOT_VERSION); no FTP, no offboard position targets
     _mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2
     | _mav.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
     | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT
-    | _mav.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+    | _mav.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
+    | _mav.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | _mav.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
 )
 SENSORS_PRESENT = (
     _mav.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -108,19 +142,26 @@ ADSB_FLAGS = (
 )
 GPS_FIX_3D = _mav.GPS_FIX_TYPE_3D_FIX
 PARAM_TYPE_REAL32 = _mav.MAV_PARAM_TYPE_REAL32
+PARAM_TYPE_INT16 = _mav.MAV_PARAM_TYPE_INT16
 
 SIGNED_FLAG = _mav.MAVLINK_IFLAG_SIGNED
 SIGNING_EPOCH_S = 1420070400  # 2015-01-01T00:00:00Z, the origin of signing timestamps
 UNSIGNED_OK = frozenset({"HEARTBEAT", "RADIO_STATUS"})  # harmless ids accepted without a signature
 
 
-class LinkError(RuntimeError):
-    """A connection string or link that cannot be used, with what to change."""
+class LinkError(AerosurvError):
+    """A connection string or link that cannot be used, with what to change (a user error: rc 2)."""
 
 
 def message_id(name: str) -> int:
     """MAVLink id of a message name ('HEARTBEAT' -> 0)."""
     return getattr(_mav, f"MAVLINK_MSG_ID_{name}")
+
+
+def message_name(msgid: int) -> str | None:
+    """Name of a message id ('HEARTBEAT'), None if the dialect has no such message."""
+    cls = _mav.mavlink_map.get(msgid)
+    return cls.msgname if cls is not None else None
 
 
 def command_name(command: int) -> str:
@@ -134,12 +175,204 @@ def signing_timestamp(now_s: float | None = None) -> int:
     return int(((time.time() if now_s is None else now_s) - SIGNING_EPOCH_S) * 100_000)
 
 
-def _message_class(name: str) -> type:
-    return _mav.mavlink_map[message_id(name)]
+_REVERSED = bytes(int(f"{b:08b}"[::-1], 2) for b in range(256))
+# the 2 wire bytes (little-endian, bits reflected back) of every CRC-16/CCITT value: one slice per frame
+_CRC_WIRE = bytearray(131072)
+_CRC_WIRE[0::2] = b"".join(bytes((r,)) * 256 for r in _REVERSED)
+_CRC_WIRE[1::2] = _REVERSED * 256
+_CRC_WIRE = bytes(_CRC_WIRE)
+
+
+def x25_crc(data: bytes) -> int:
+    """MAVLink's CRC-16/MCRF4XX, computed in C.
+
+    Why not pymavlink's x25crc: it loops over the bytes in Python (about 4 us a frame). MCRF4XX is the
+    bit-reflected form of CRC-16/CCITT, so binascii.crc_hqx over bit-reversed bytes, reversed back, is it.
+    """
+    crc = binascii.crc_hqx(data.translate(_REVERSED), 0xFFFF)
+    return _REVERSED[crc >> 8] | _REVERSED[crc & 0xFF] << 8
+
+
+def _crc_wire(data: bytes) -> bytes:
+    """`x25_crc` of data as the two bytes a frame carries."""
+    c = binascii.crc_hqx(data.translate(_REVERSED), 0xFFFF) * 2
+    return _CRC_WIRE[c : c + 2]
+
+
+class Decoded(tuple):
+    """A message decoded by the fast path: its fields, then (src system, src component, seq, frame, link id).
+
+    Why a tuple: building it is one C call, and its fields are read through C itemgetters, where a
+    pymavlink message costs a header object and two dict updates. It offers pymavlink's reading
+    interface (field attributes, get_type(), get_srcSystem(), to_dict(), ...), which is all the project
+    uses; the link id is None unless the frame's signature verified.
+    """
+
+    __slots__ = ()
+    _type = ""
+    _msgid = 0
+    _fieldnames: tuple[str, ...] = ()
+
+    def get_type(self) -> str:
+        return self._type
+
+    def get_msgId(self) -> int:  # noqa: N802 - pymavlink's name
+        return self._msgid
+
+    def get_srcSystem(self) -> int:  # noqa: N802
+        return self[-5]
+
+    def get_srcComponent(self) -> int:  # noqa: N802
+        return self[-4]
+
+    def get_seq(self) -> int:
+        return self[-3]
+
+    def get_msgbuf(self) -> bytes:
+        return self[-2]
+
+    def get_signed(self) -> bool:
+        return self[-1] is not None
+
+    def get_link_id(self) -> int | None:
+        return self[-1]
+
+    @property
+    def _signed(self) -> bool:
+        return self[-1] is not None
+
+    def get_fieldnames(self) -> tuple[str, ...]:
+        return self._fieldnames
+
+    def format_attr(self, field: str) -> Any:
+        """A field as pymavlink shows it (text decoded)."""
+        value = getattr(self, field)
+        return value.decode(errors="backslashreplace").rstrip("\x00") if isinstance(value, bytes) else value
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mavpackettype": self._type, **{f: self.format_attr(f) for f in self._fieldnames}}
+
+    def __repr__(self) -> str:
+        return f"{self._type} {{{', '.join(f'{f} : {self.format_attr(f)}' for f in self._fieldnames)}}}"
+
+    __str__ = __repr__
+
+
+class _Layout:
+    """The wire layout of one message type, read once from pymavlink's generated class.
+
+    Encoding packs the fields with it directly (pymavlink builds a message object and a header object per
+    frame); decoding unpacks the payload into a `Decoded` tuple of this type's own class.
+    """
+
+    def __init__(self, cls: type) -> None:
+        self.cls, self.name, self.msgid, self.crc_extra = cls, cls.msgname, cls.id, cls.crc_extra
+        self.struct = cls.unpacker
+        self.fields: tuple[str, ...] = tuple(cls.fieldnames)  # definition order, as `Codec.frame` takes them
+        types = dict(zip(cls.fieldnames, cls.fieldtypes))
+        self.wire = [(f, n, types[f] == "char") for f, n in zip(cls.ordered_fieldnames, cls.array_lengths)]
+        self.names = frozenset(cls.fieldnames)
+        sig = inspect.signature(cls.__init__).parameters
+        self.defaults = {f: p.default for f, p in sig.items() if p.default is not inspect.Parameter.empty}
+        self.msgid_bytes = struct.pack("<I", cls.id)[:3]
+        self.crc_extra_byte = bytes((cls.crc_extra,))
+        self.zeros = bytes(self.struct.size)  # pads a truncated payload (MAVLink 2 drops trailing zeros)
+        # the common case, no field an array or text: one C call each way, fields in wire order in the tuple
+        self.plain = all(n == 0 for _, n, _ in self.wire) and "char" not in cls.fieldtypes and len(self.wire) > 1
+        wire_index = {f: k for k, (f, _, _) in enumerate(self.wire)}
+        # `Codec.frame` takes every type whose only arrays are text (one bytes value each)
+        self.positional = all(n == 0 or char for _, n, char in self.wire) and len(self.wire) > 1
+        self._to_wire = operator.itemgetter(*(self.fields.index(f) for f, _, _ in self.wire))
+        self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
+        # per field in definition order: where its value starts in the unpacked tuple, and how many items it has
+        self._slices = [(sum(cls.lengths[:o]), cls.lengths[o]) for o in cls.orders]
+        # decoded fields stay in wire order unless there are arrays (then: definition order, arrays as lists)
+        self._texts = [k for k, (_, _, char) in enumerate(self.wire) if char] if self.positional else None
+        position = wire_index if self.positional else {f: k for k, f in enumerate(self.fields)}
+        attrs: dict[str, Any] = {f: property(operator.itemgetter(position[f])) for f in self.fields}
+        attrs.update(__slots__=(), _type=self.name, _msgid=self.msgid, _fieldnames=self.fields)
+        self.decoded: type[Decoded] = type(f"{self.name}_decoded", (Decoded,), attrs)
+
+    def values(self, fields: dict[str, Any]) -> tuple[Any, ...] | list[Any]:
+        """Field values in wire order, arrays flattened; TypeError for unknown or missing fields."""
+        if self.plain and len(fields) == len(self.wire):
+            try:
+                return self._wire_getter(fields)
+            except KeyError:
+                pass  # the general path says which field
+        if not fields.keys() <= self.names:
+            raise TypeError(f"{self.name}: unknown fields {sorted(fields.keys() - self.names)}")
+        out: list[Any] = []
+        for name, length, char in self.wire:
+            value = fields[name] if name in fields else self.defaults.get(name, _MISSING)
+            if value is _MISSING:
+                raise TypeError(f"{self.name}: missing field {name!r}")
+            if length and not char:
+                out.extend(value)
+            else:
+                out.append(value.encode() if char and isinstance(value, str) else value)
+        return out
+
+    def decode(self, payload: bytes, tail: tuple[Any, ...]) -> Decoded:
+        """The message of a payload at least the struct's size and header `tail` (pymavlink's values)."""
+        t = self.struct.unpack_from(payload)
+        if self.plain:
+            return self.decoded(t + tail)
+        if self._texts is not None:
+            values = [*t, *tail]
+            for k in self._texts:
+                values[k] = _text(values[k])
+            return self.decoded(values)
+        values = [t[tip] if n == 1 or isinstance(t[tip], bytes) else list(t[tip : tip + n]) for tip, n in self._slices]
+        return self.decoded([*(_text(v) if isinstance(v, bytes) else v for v in values), *tail])
+
+
+def _text(raw: bytes) -> str:
+    """A char field as pymavlink decodes it: up to the first NUL, ASCII."""
+    return raw.split(b"\0", 1)[0].decode("ascii", errors="replace")
+
+
+_MISSING = object()
+_LAYOUTS: dict[int, _Layout] = {}
+_BY_NAME: dict[str, _Layout] = {}
+
+
+def layout(name: str, fields: str | None = None) -> _Layout:
+    """The layout of a message type by name (built once).
+
+    `fields`, the field names in definition order separated by spaces, is checked against the dialect:
+    a caller of `Codec.frame` names the order it passes values in, and a dialect that changed it fails
+    at import instead of swapping fields silently.
+    """
+    lay = _BY_NAME.get(name)
+    if lay is None:
+        lay = _BY_NAME[name] = _layout(message_id(name))
+    if fields is not None and tuple(fields.split()) != lay.fields:
+        raise RuntimeError(f"{name}: fields are {' '.join(lay.fields)}, not {fields}")
+    return lay
+
+
+def _layout(msgid: int) -> _Layout | None:
+    lay = _LAYOUTS.get(msgid)
+    if lay is None:
+        cls = _mav.mavlink_map.get(msgid)
+        if cls is None:
+            return None
+        lay = _LAYOUTS[msgid] = _Layout(cls)
+    return lay
+
+
+_HEADER = struct.Struct("<BBBBBB3s")  # a MAVLink 2 header after the magic byte
+_WIRE_HEAD = struct.Struct("<BBBBBBBHB")  # magic, length, incompat flags, compat flags, seq, sys, comp, msgid
+_SIGN_BLOCK = struct.Struct("<BQ")
+_MAGIC = b"\xfd"
 
 
 class Codec:
-    """Frame encoder of one (system, component): its own sequence counter, optional signing."""
+    """Frame encoder of one (system, component): its own sequence counter, optional signing.
+
+    Frames are byte-identical to pymavlink's (tested).
+    """
 
     def __init__(
         self,
@@ -150,21 +383,44 @@ class Codec:
         timestamp: int | None = None,
     ) -> None:
         self.sysid, self.compid = sysid, compid
-        self._mav = _mav.MAVLink(None, sysid, compid)
-        if key is not None:
-            self._mav.signing.secret_key = key
-            self._mav.signing.link_id = link_id
-            self._mav.signing.timestamp = signing_timestamp() if timestamp is None else timestamp
-            self._mav.signing.sign_outgoing = True
+        self.seq = 0
+        self.key, self.link_id = key, link_id
+        self._flags = SIGNED_FLAG if key is not None else 0
+        self.timestamp = (signing_timestamp() if timestamp is None else timestamp) if key is not None else 0
 
     def encode(self, name: str, **fields: Any) -> bytes:
         """One frame of message `name`; raises ValueError for field values the wire cannot carry."""
-        msg = _message_class(name)(**fields)
+        lay = layout(name)
         try:
-            frame = msg.pack(self._mav)
-        except struct.error as exc:
+            payload = lay.struct.pack(*lay.values(fields))
+        except (struct.error, OverflowError) as exc:
             raise ValueError(f"{name}: field out of range: {exc}") from None
-        self._mav.seq = (self._mav.seq + 1) % 256
+        return self._frame(lay, payload)
+
+    def frame(self, lay: _Layout, *values: Any) -> bytes:
+        """One frame from the field values in definition order, text as bytes; no other arrays.
+
+        The hot path's encoder: `lay.fields` names the order (pymavlink's constructor order, the
+        message definition's). ValueError as `encode`.
+        """
+        if not lay.positional:
+            raise TypeError(f"{lay.name} has array fields: use encode()")
+        try:
+            payload = lay.struct.pack(*lay._to_wire(values))
+        except (struct.error, OverflowError) as exc:
+            raise ValueError(f"{lay.name}: field out of range: {exc}") from None
+        return self._frame(lay, payload)
+
+    def _frame(self, lay: _Layout, payload: bytes) -> bytes:
+        payload = payload.rstrip(b"\0") or payload[:1]  # MAVLink 2 drops trailing zero bytes, keeps one
+        seq = self.seq
+        self.seq = (seq + 1) & 0xFF
+        core = _HEADER.pack(len(payload), self._flags, 0, seq, self.sysid, self.compid, lay.msgid_bytes) + payload
+        frame = b"".join((_MAGIC, core, _crc_wire(core + lay.crc_extra_byte)))
+        if self.key is not None:
+            frame += _SIGN_BLOCK.pack(self.link_id, self.timestamp)[:7]
+            frame += hashlib.sha256(self.key + frame).digest()[:6]
+            self.timestamp += 1
         return frame
 
 
@@ -238,16 +494,26 @@ class Parser:
 
     Each datagram is parsed on its own (a truncated frame cannot swallow the next datagram's
     first frame); with a key, only signed frames that pass the HMAC-first check are returned,
-    except the harmless ids in `unsigned_ok`.
+    except the harmless ids in `unsigned_ok`. Frames of the ids in `ignore` are skipped unread
+    (a client that needs only a few messages does not decode the rest).
+
+    Well-formed frames take a fast path (C-speed CRC, one struct unpack); from the first frame that
+    is not plainly good (garbage, bad CRC or flags, unknown id, truncation, a signature that does not
+    verify) the rest of the datagram goes through pymavlink's robust parser, which classifies it.
+    Both paths give the same messages (tested against pymavlink itself).
     """
 
-    def __init__(self, key: bytes | None = None, unsigned_ok: Iterable[str] = UNSIGNED_OK) -> None:
+    def __init__(
+        self, key: bytes | None = None, unsigned_ok: Iterable[str] = UNSIGNED_OK, ignore: Iterable[str] = ()
+    ) -> None:
         self._mav = _VerifiedMAVLink(None)
         self._mav.robust_parsing = True
         self.stats: Counter[str] = Counter()
         self.signing = key is not None
+        self._allowed = frozenset(message_id(name) for name in unsigned_ok)
+        self._ignore = frozenset(message_id(name) for name in ignore)
         if key is not None:
-            allowed = frozenset(message_id(name) for name in unsigned_ok)
+            allowed = self._allowed
             self._mav.signing.secret_key = key
             self._mav.signing.timestamp = signing_timestamp()
             self._mav.signing.allow_unsigned_callback = lambda _mav_obj, msgid: msgid in allowed
@@ -259,27 +525,65 @@ class Parser:
 
     def feed(self, datagram: bytes) -> list[Message]:
         """Good messages in one datagram (zero or more frames)."""
+        good: list[Message] = []
+        i, size = 0, len(datagram)
+        while size - i >= 12:  # the fast path: plainly good frames, one after the other
+            magic, plen, signed, _, seq, src, comp, id_low, id_high = _WIRE_HEAD.unpack_from(datagram, i)
+            end = i + 10 + plen
+            total = end + (15 if signed else 2)
+            if magic != 0xFD or signed > 1 or total > size:
+                break
+            msgid = id_low | id_high << 16
+            if msgid in self._ignore:
+                i = total
+                continue
+            lay = _LAYOUTS.get(msgid) or _layout(msgid)
+            if lay is None or _crc_wire(datagram[i + 1 : end] + lay.crc_extra_byte) != datagram[end : end + 2]:
+                break
+            frame = datagram if i == 0 and total == size else datagram[i:total]
+            link_id = None
+            if self.signing:
+                if signed:
+                    if not self._mav.check_signature(frame, src, comp):
+                        break  # no state changed: the robust parser re-checks and counts why
+                    link_id = frame[-13]
+                elif msgid not in self._allowed:
+                    break
+            payload = datagram[i + 10 : end] + lay.zeros  # zero-extended (or cut) to the struct size, as pymavlink
+            if lay.plain:
+                good.append(lay.decoded(lay.struct.unpack_from(payload) + (src, comp, seq, frame, link_id)))
+            else:
+                try:
+                    good.append(lay.decode(payload, (src, comp, seq, frame, link_id)))
+                except Exception:  # noqa: BLE001 - whatever the fast path cannot build, the robust parser judges
+                    break
+            if self.signing and link_id is None:
+                count(self.stats, "unsigned_accepted", lay.name)
+            i = total
+        if i < len(datagram):
+            for msg in self._robust(datagram[i:]):
+                kind = msg.get_type()
+                if kind == "BAD_DATA":
+                    count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
+                elif kind.startswith("UNKNOWN"):
+                    count(self.stats, "unknown_id", kind)
+                elif msg.get_msgId() not in self._ignore:
+                    if self.signing and getattr(msg, "_signed", False) is False:
+                        count(self.stats, "unsigned_accepted", kind)
+                    good.append(msg)
+        return good
+
+    def _robust(self, data: bytes) -> list[Message]:
         self._reset()
         try:
-            decoded = self._mav.parse_buffer(datagram) or []
+            decoded = self._mav.parse_buffer(data) or []
         except Exception as exc:  # noqa: BLE001 - a receiver must survive any input
             count(self.stats, "parser_exception", repr(exc))
             decoded = []
         if self._mav.buf_len() > 0:
             count(self.stats, "truncated", f"{self._mav.buf_len()} bytes left")
         self._reset()
-        good = []
-        for msg in decoded:
-            kind = msg.get_type()
-            if kind == "BAD_DATA":
-                count(self.stats, _reason(msg, self._mav.sig_failure), str(msg.reason))
-            elif kind.startswith("UNKNOWN"):
-                count(self.stats, "unknown_id", kind)
-            else:
-                if self.signing and getattr(msg, "_signed", False) is False:
-                    count(self.stats, "unsigned_accepted", kind)
-                good.append(msg)
-        return good
+        return decoded
 
 
 def frame_bytes(msg: Message) -> bytes:
@@ -303,6 +607,10 @@ class Transport(Protocol):
     def send(self, data: bytes) -> None: ...
 
     def recv(self, timeout: float = 0.0) -> list[bytes]: ...
+
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, Any]]:
+        """Every (datagram, sender address or None) waiting."""
+        ...
 
     def close(self) -> None: ...
 
@@ -344,12 +652,13 @@ class UdpLink:
         self.send_errors = 0
         self.bytes_sent = 0
         if kind == "udpin":
-            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            try:
+            try:  # no SO_REUSEADDR: on Linux it would let two processes share a UDP port silently
                 self._sock.bind((host, port))
             except OSError as exc:
                 self._sock.close()
-                raise LinkError(f"{url}: cannot bind: {exc}") from None
+                why = f"port {port} is in use (another fleet or ground station?)" if exc.errno == errno.EADDRINUSE \
+                    else f"cannot bind: {exc.strerror}"
+                raise LinkError(f"{url}: {why}") from None
         else:
             self._sock.bind(("127.0.0.1", 0))
             self._peers.append((host, port))
@@ -419,6 +728,12 @@ class MemoryLink:
 
     def recv(self, timeout: float = 0.0) -> list[bytes]:
         out = list(self._inbox)
+        self._inbox.clear()
+        return out
+
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, None]]:
+        """As `UdpLink.recv_from`; an in-process peer has no address."""
+        out = [(d, None) for d in self._inbox]
         self._inbox.clear()
         return out
 
