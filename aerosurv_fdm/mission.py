@@ -134,6 +134,7 @@ class LearnerConfig:
 class StageConfig:
     radius_km: float = param(300.0, lo=0.0, lo_open=True, doc="area radius of this stage")
     episodes: int = param(1000, lo=1, doc="episodes in this stage")
+    ufv_speed_kmh: float = param(0.0, lo=0.0, doc="UFV speed in this stage; 0 = ufv.speed_kmh (MAPPO only)")
 
 
 @dataclass(frozen=True)
@@ -330,6 +331,9 @@ def _check_consistency(m: Mission, loc: _Located) -> None:
     for i, stage in enumerate(m.stages if m.training.curriculum else ()):
         if m.detection.radius_km >= stage.radius_km:
             raise loc.error(f"training.curriculum.{i}.radius_km", "must exceed detection.radius_km")
+        if stage.ufv_speed_kmh and m.training.learner != "mappo":
+            raise loc.error(f"training.curriculum.{i}.ufv_speed_kmh", "a staged UFV speed is a MAPPO option "
+                            "(training.learner: mappo); PSw/EV's transfer stages change the radius only")
     if s.positions_km and len(s.positions_km) != s.count:
         raise loc.error("searchers.positions_km", f"has {len(s.positions_km)} entries for {s.count} searchers")
     if s.start_heading == "explicit" and len(s.headings_deg) != s.count:

@@ -142,3 +142,16 @@ def test_training_on_cuda(tmp_path):
     mission = mission_mod.load("smoke", TINY)
     summary = MappoTrainer(mission, tmp_path / "run", episodes=256, device="cuda").run()
     assert summary.details["device"].startswith("cuda") and len(summary.block_success) == 2
+
+
+def test_a_curriculum_stage_can_slow_the_ufv(tmp_path, make_mission):
+    stages = "training.curriculum=[{radius_km: 300, episodes: 128, ufv_speed_kmh: 150}, {radius_km: 300, episodes: 1}]"
+    mission = mission_mod.load("paper-cond2", (*TINY, stages))
+    MappoTrainer(mission, tmp_path / "run", episodes=256).run()
+    rows = (tmp_path / "run" / "metrics.csv").read_text().splitlines()
+    speed = rows[0].split(",").index("ufv_speed_kmh")
+    assert [float(r.split(",")[speed]) for r in rows[1:]] == [150.0, 450.0]
+    slow_steps, fast_steps = (float(r.split(",")[rows[0].split(",").index("mean_steps")]) for r in rows[1:])
+    assert slow_steps > fast_steps  # a slower UFV takes longer to cross the area or to be met
+    with pytest.raises(mission_mod.MissionError, match="ufv_speed_kmh.*MAPPO option"):
+        make_mission("training:\n  curriculum:\n    - {radius_km: 300, episodes: 10, ufv_speed_kmh: 150}\n")

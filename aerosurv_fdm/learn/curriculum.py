@@ -8,6 +8,7 @@ same chunks as an uninterrupted one.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from aerosurv_fdm.mission import Mission, StageConfig
@@ -37,7 +38,7 @@ def stages(mission: Mission, episodes: int | None = None) -> tuple[StageConfig, 
         take = left if i == len(planned) - 1 else min(stage.episodes, left)
         if take <= 0:
             break
-        out.append(StageConfig(radius_km=stage.radius_km, episodes=take))
+        out.append(dataclasses.replace(stage, episodes=take))
         left -= take
     return tuple(out)
 

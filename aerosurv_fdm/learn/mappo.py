@@ -17,6 +17,7 @@ state is checkpointed). So a run killed at any moment and resumed gives the same
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -314,12 +315,14 @@ class MappoTrainer:
     def _train(self, plan: tuple, done: int, total: int, rows: list[dict[str, Any]], gen_ep: np.random.Generator,
                gen_mb: np.random.Generator, ckpt: Path) -> tuple[int, int]:
         cfg = self.mission.mappo
-        worlds: dict[float, KinematicWorld] = {}
+        worlds: dict[tuple[float, float], KinematicWorld] = {}
         trained = steps = 0
         for chunk in curriculum.chunks(plan, cfg.envs, done):
             t0 = time.perf_counter()
-            if chunk.radius_km not in worlds:
-                worlds[chunk.radius_km] = KinematicWorld(self.mission, chunk.radius_km)
+            speed = plan[chunk.stage].ufv_speed_kmh or self.mission.ufv.speed_kmh
+            if (chunk.radius_km, speed) not in worlds:
+                staged = dataclasses.replace(self.mission, ufv=dataclasses.replace(self.mission.ufv, speed_kmh=speed))
+                worlds[chunk.radius_km, speed] = KinematicWorld(staged, chunk.radius_km)
             drawn = draw_episodes(gen_ep, chunk.stop - chunk.start)
             episodes = Episodes(drawn.entry_angle, drawn.dest_angle, np.arange(chunk.start, chunk.stop))
             frac = chunk.start / total
@@ -328,12 +331,13 @@ class MappoTrainer:
             for group in self.optimiser.param_groups:
                 group["lr"] = lr
             with deferred_interrupt():  # a Ctrl-C ends the run after this iteration's checkpoint, never inside numba
-                batch = rollout(worlds[chunk.radius_km], episodes, self.nets, self.mission, self.mission.seed,
+                batch = rollout(worlds[chunk.radius_km, speed], episodes, self.nets, self.mission, self.mission.seed,
                                 self.device)
                 stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
                 rates = {f"{o.name.lower()}_rate": float(np.mean(batch.outcomes == o)) for o in OUTCOMES}
                 rows.append({"block": len(rows) + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
-                             "radius_km": chunk.radius_km, "episodes": len(batch.outcomes), **rates,
+                             "radius_km": chunk.radius_km, "ufv_speed_kmh": speed, "episodes": len(batch.outcomes),
+                             **rates,
                              "mean_steps": float(batch.steps.mean()), **stats, "lr": lr,
                              "entropy_coef": entropy_coef, "wall_s": round(time.perf_counter() - t0, 4)})
                 mappo_checkpoint.save(ckpt, {"nets": self.nets.state_dict(),
