@@ -166,6 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("mission")
     ap.add_argument("--policy", required=True)
+    ap.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of a random draw")
     ap.add_argument("--episodes", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
@@ -185,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
 
         policy = load_policy(Path(args.policy), base, strict=False)
     else:
-        policy = make_policy(args.policy, base)  # a trained policy is checked against the mission it learnt
+        policy = make_policy(args.policy, base, greedy=args.greedy)  # a trained policy is checked against its mission
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
     kin = {"kinematic": kinematic_outcomes(base, policy, episodes, seed),
            "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}
