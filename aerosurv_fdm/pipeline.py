@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from aerosurv_fdm.evaluate import evaluate
+from aerosurv_fdm.learn.report import plot_curve, read_metrics
 from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies import Policy
@@ -113,6 +114,10 @@ def run_pipeline(mission: Mission, run_dir: Path | None = None, *, episodes: int
     flights = on("jsbsim", "trained", min(fly_episodes, eval_episodes)) if fly_episodes else None
     pictures = _draw(mission, run_dir / "episodes", evaluations, flights) if plot_episodes or flights else ()
     curve = run_dir / "learning_curve.png"
+    if curve.is_file():  # redrawn with the baselines' success on the same evaluation, so the gap is in sight
+        plot_curve(curve, read_metrics(run_dir / "metrics.csv"),
+                   f"{mission.name}, seed {mission.seed}: {mission.training.learner} against the baselines",
+                   {name: ev.success_rate for name, ev in evaluations.items() if name != "trained"})
     return RunResult(mission=mission.name, seed=mission.seed, run_dir=run_dir, training=trained.summary,
                      eval_seed=eval_seed, evaluations=evaluations, flights=flights, pictures=pictures,
                      learning_curve=curve if curve.is_file() else None)

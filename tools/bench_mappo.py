@@ -18,7 +18,6 @@ JSON record. Run (figures quoted in docs/mappo.md):
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import resource
 import subprocess
@@ -38,6 +37,7 @@ from reachability import share  # noqa: E402  (tools/reachability.py beside this
 
 from aerosurv_fdm import mission as mission_mod  # noqa: E402
 from aerosurv_fdm.evaluate import evaluate  # noqa: E402
+from aerosurv_fdm.learn.report import read_metrics  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies.resolve import make_policy  # noqa: E402
 from aerosurv_fdm.sentinel import Sentinel  # noqa: E402
@@ -82,11 +82,6 @@ def train_psev(mission_name: str, seed: int, out: Path, overrides: list[str]) ->
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-2000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
-def read_metrics(run_dir: Path) -> list[dict[str, float]]:
-    with open(run_dir / "metrics.csv", encoding="utf-8") as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
 def success(mission: Mission, policy: str, episodes: int, seed: int, greedy: bool = True) -> float:
@@ -157,7 +152,7 @@ def bench(name: str, seeds: list[int], args: argparse.Namespace) -> dict[str, An
         mappo.append(success(mission, str(m_dir), args.eval_episodes, args.eval_seed))
         psev.append(success(mission, str(p_dir), args.eval_episodes, args.eval_seed))
         for learner, run in (("mappo", m_dir), ("psev", p_dir)):
-            rows = read_metrics(run)
+            rows = read_metrics(run / "metrics.csv")
             curves[learner]["episodes"] = [r["episode_end"] for r in rows]
             curves[learner]["success"].append([100 * r["success_rate"] for r in rows])
         psev_final.append(curves["psev"]["success"][-1][-1])

@@ -23,8 +23,15 @@ def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
     tmp.replace(path)
 
 
-def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
-    """Every outcome's rate per block against episodes (PNG), a dotted line where a new stage begins."""
+def read_metrics(path: Path) -> list[dict[str, float]]:
+    """metrics.csv back as rows of numbers."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def plot_curve(path: Path, rows: list[dict[str, Any]], title: str, baselines: dict[str, float] | None = None) -> None:
+    """Every outcome's rate per block against episodes (PNG), a dotted line where a new stage begins, and
+    the success rate of each of `baselines` (name -> rate) as a horizontal line."""
     if not rows:
         return
     import matplotlib
@@ -42,6 +49,8 @@ def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
     for prev, row in zip(rows, rows[1:]):
         if row["stage"] != prev["stage"]:
             ax.axvline(prev["episode_end"], color="grey", ls=":", lw=1)
+    for (name, rate), style in zip((baselines or {}).items(), (":", "-.", "--", (0, (1, 3)))):
+        ax.axhline(100.0 * rate, color="black", ls=style, lw=1.0, label=f"{name} success (evaluation)")
     ax.set_xlabel("episodes")
     ax.set_ylabel("rate per block [%]")
     ax.set_title(title)
