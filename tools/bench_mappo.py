@@ -12,7 +12,7 @@ JSON record. Run (figures quoted in docs/mappo.md):
     .venv/bin/python tools/bench_mappo.py paper-cond2 flight-cond2 paper-calibrated-cond2 --seeds 3
     options: --episodes N (MAPPO budget; default the mission's mappo.episodes), --eval-episodes 20000,
     --eval-seed 1001, --set KEY=VALUE (every run of this call), --tag T (names the run folders and files),
-    --out runs/bench-mappo, --docs (write the PNG and JSON into docs/figures/)
+    --out runs/bench-mappo, --docs (write the PNG and JSON into docs/figures/), --threads N (torch threads)
 """
 
 from __future__ import annotations
@@ -47,23 +47,26 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng  # noqa: E402
 BASELINES = ("random", "pursuit", "intercept")
 
 
-def child(mission_name: str, seed: int, out: str, episodes: int | None, overrides: list[str]) -> dict[str, Any]:
+def child(mission_name: str, seed: int, out: str, episodes: int | None, overrides: list[str],
+          threads: int | None) -> dict[str, Any]:
     """One MAPPO training run in this process (resumed if its folder holds one); summary + peak RSS."""
     from aerosurv_fdm.learn.mappo import MappoTrainer
 
     mission = mission_mod.load(mission_name, ("training.learner=mappo", f"seed={seed}", *overrides))
-    summary = MappoTrainer(mission, Path(out), episodes=episodes).run(resume=True).to_dict()
+    summary = MappoTrainer(mission, Path(out), episodes=episodes, threads=threads).run(resume=True).to_dict()
     summary["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     return summary
 
 
-def train_mappo(mission_name: str, seed: int, out: Path, episodes: int | None, overrides: list[str]) -> dict:
+def train_mappo(mission_name: str, seed: int, out: Path, episodes: int | None, overrides: list[str],
+                threads: int | None) -> dict:
     """Train (or finish) one MAPPO run in a child process; the summary of the run that trained it."""
     record = out / "bench.json"
     if record.exists():
         return json.loads(record.read_text())
     cmd = [sys.executable, __file__, "--child", mission_name, "--seed", str(seed), "--out", str(out)]
     cmd += ["--episodes", str(episodes)] if episodes else []
+    cmd += ["--threads", str(threads)] if threads else []
     cmd += [a for o in overrides for a in ("--set", o)]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
     if proc.returncode != 0:
@@ -144,7 +147,7 @@ def bench(name: str, seeds: list[int], args: argparse.Namespace) -> dict[str, An
     for seed in seeds:
         m_dir, p_dir = out / f"{name}__mappo__s{seed}", out / f"{name}__psev__s{seed}"
         started = time.perf_counter()
-        summary = train_mappo(name, seed, m_dir, args.episodes, args.overrides)
+        summary = train_mappo(name, seed, m_dir, args.episodes, args.overrides, args.threads)
         print(f"{name} seed {seed}: MAPPO trained ({time.perf_counter() - started:.0f} s)", file=sys.stderr)
         speed.append({k: summary.get(k) for k in ("episodes", "wall_s", "cpu_s", "episodes_per_s",
                                                    "env_steps_per_s", "peak_rss_mb", "threads")})
@@ -195,11 +198,12 @@ def main() -> None:
     p.add_argument("--tag", default="default")
     p.add_argument("--out", default="runs/bench-mappo")
     p.add_argument("--docs", action="store_true", help="write the curves and records into docs/figures/")
+    p.add_argument("--threads", type=int, default=None, help="torch threads of the MAPPO runs (default 1)")
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     p.add_argument("--seed", type=int, default=1, help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.child:
-        print(json.dumps(child(args.child, args.seed, args.out, args.episodes, args.overrides)))
+        print(json.dumps(child(args.child, args.seed, args.out, args.episodes, args.overrides, args.threads)))
         return
     records = [bench(name, list(range(1, args.seeds + 1)), args) for name in args.missions]
     folder = ROOT / "docs" / "figures" if args.docs else Path(args.out) / args.tag
