@@ -4,6 +4,8 @@
     .venv/bin/python tools/mappo_behaviour.py teams paper-cond2 RUN_DIR [--also RUN_DIR_5] [--sizes 2 3 4 5]
     # how often its greedy action is intercept's action, per decision, and how often the outcomes agree
     .venv/bin/python tools/mappo_behaviour.py agreement paper-cond2 RUN_DIR
+    # how the team stands when it detects the UFV, beside intercept
+    .venv/bin/python tools/mappo_behaviour.py formation paper-calibrated-cond2 RUN_DIR
     # Fig. 8-style pictures: the team and intercept on the same episodes
     .venv/bin/python tools/mappo_behaviour.py pictures paper-cond2 RUN_DIR --out docs/figures --count 3
 
@@ -98,6 +100,33 @@ def agreement(args: argparse.Namespace) -> dict:
     return result
 
 
+def formation(args: argparse.Namespace) -> dict:
+    """How the team stands when it detects the UFV, beside intercept: the first 2000 evaluation episodes.
+
+    Closest searcher-UFV distance after two steps (holding back or rushing in); at a detection, how many
+    searchers are within 100 km of the UFV and the angle they cover around it (360 deg minus the widest
+    gap between their bearings from the UFV: near 0 = all on one side, above 180 = around it).
+    """
+    mission = mission_mod.load(args.mission)
+    out = {}
+    for label, spec in (("mappo", args.run), ("intercept", "intercept")):
+        result = run(mission, make_policy(spec, mission, greedy=True), 2000, args.eval_seed, record=2000)
+        early, near, cover = [], [], []
+        for tr, outcome in zip(result.trajectories, result.outcomes):
+            d = np.linalg.norm(tr.searcher_xy - tr.ufv_xy[:, None], axis=2)  # (steps + 1, n)
+            early.append(d[min(2, len(d) - 1)].min())
+            if outcome == Outcome.SUCCESS:
+                near.append(int((d[-1] <= 100.0).sum()))
+                rel = tr.searcher_xy[-1] - tr.ufv_xy[-1]
+                bearings = np.sort(np.arctan2(rel[:, 1], rel[:, 0]))
+                cover.append(2 * np.pi - np.diff(np.r_[bearings, bearings[0] + 2 * np.pi]).max())
+        out[label] = {"success": rate(result), "closest_km_after_2_steps": round(float(np.mean(early)), 1),
+                      "within_100_km_at_detection": round(float(np.mean(near)), 2),
+                      "cover_deg_at_detection": round(float(np.degrees(np.mean(cover))), 1)}
+    print(json.dumps(out))
+    return out
+
+
 def pictures(args: argparse.Namespace) -> dict:
     """The first episodes the team wins and intercept loses, then the first both win, side by side."""
     from aerosurv_fdm.plots import side_by_side
@@ -121,7 +150,7 @@ def pictures(args: argparse.Namespace) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=("teams", "agreement", "pictures"))
+    p.add_argument("what", choices=("teams", "agreement", "formation", "pictures"))
     p.add_argument("mission")
     p.add_argument("run", help="MAPPO run folder")
     p.add_argument("--also", default=None, help="teams: a second run folder (e.g. trained with 5 searchers)")
@@ -131,7 +160,7 @@ def main() -> None:
     p.add_argument("--out", default="runs/mappo-behaviour", help="pictures: folder")
     p.add_argument("--count", type=int, default=3, help="pictures: how many episodes")
     args = p.parse_args()
-    {"teams": teams, "agreement": agreement, "pictures": pictures}[args.what](args)
+    {"teams": teams, "agreement": agreement, "formation": formation, "pictures": pictures}[args.what](args)
 
 
 if __name__ == "__main__":
