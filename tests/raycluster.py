@@ -11,6 +11,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -91,7 +92,8 @@ class LocalCluster:
                 time.sleep(0.2)
             if not pids:
                 break
-        marker = Path("/tmp/ray/ray_current_cluster")  # what `ray start --head` wrote for `--ray-address auto`
+        # what `ray start --head` wrote for `--ray-address auto`, in Ray's temporary folder
+        marker = Path(os.environ.get("RAY_TMPDIR", tempfile.gettempdir())) / "ray" / "ray_current_cluster"
         try:
             if marker.read_text().strip().endswith(f":{self.port}"):
                 marker.unlink()

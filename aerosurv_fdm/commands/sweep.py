@@ -22,11 +22,10 @@ from aerosurv_fdm.commands.common import (
     positive_int,
     resume_command,
 )
+from aerosurv_fdm.commands.train import LEARNERS
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import Interrupted
 from aerosurv_fdm.progress import Progress
-
-LEARNERS = ("psev", "mappo")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
