@@ -33,6 +33,7 @@ MAX_RETRIES = 3  # a task whose worker dies (OOM, kill -9, lost node) runs again
 # the (loaded) 2-core machine. It sets the fewest items per task that keep it under OVERHEAD_BUDGET.
 TASK_OVERHEAD_S = 0.004
 OVERHEAD_BUDGET = 0.05
+WAIT_S = 0.2  # longest wait for a result in one call: Python runs its Ctrl-C handler between calls, not inside
 
 Item = TypeVar("Item")
 Result = TypeVar("Result")
@@ -199,7 +200,7 @@ class Runner:
             while submitted < len(items) and len(pending) < window:
                 pending[self._remote.remote(task_ref, items[submitted], fingerprint)] = submitted
                 submitted += 1
-            ready, _ = ray.wait(list(pending), num_returns=1)
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
             for ref in ready:
                 position = pending.pop(ref)
                 finished[position] = self._get(ref, f"task {position + 1} of {len(items)}")
