@@ -5,8 +5,10 @@ Why one module: pymavlink's defaults are unsafe for a receiver (non-robust parsi
 HMAC, so one forged frame locks out the real key holder, parser state carried across UDP
 datagrams). Wrapping it here fixes each once and keeps every other module free of its API.
 
-Messages are pymavlink message objects; other modules only read their attributes and
-`get_type()`, and build frames through `Codec.encode(NAME, **fields)`.
+Messages are read through pymavlink's message interface (field attributes, `get_type()`,
+`get_srcSystem()`, ...): well-formed frames decode to `Decoded` tuples, everything else goes through
+pymavlink's own parser and objects. Other modules build frames through `Codec.encode(NAME, **fields)`,
+or, on the hot path, `Codec.frame(layout(NAME, FIELDS), *values)`.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from pymavlink.dialects.v20 import ardupilotmega as _mav  # noqa: E402
 
 from aerosurv_fdm.errors import AerosurvError  # noqa: E402
 
-Message = Any  # a pymavlink message object; typed loosely so no other module needs pymavlink
+Message = Any  # a `Decoded` or a pymavlink message object; typed loosely so no other module needs pymavlink
 log = logging.getLogger("aerosurv.mavlink")
 
 
@@ -266,7 +268,7 @@ class _Layout:
     """
 
     def __init__(self, cls: type) -> None:
-        self.cls, self.name, self.msgid, self.crc_extra = cls, cls.msgname, cls.id, cls.crc_extra
+        self.name, self.msgid, self.crc_extra = cls.msgname, cls.id, cls.crc_extra
         self.struct = cls.unpacker
         self.fields: tuple[str, ...] = tuple(cls.fieldnames)  # definition order, as `Codec.frame` takes them
         types = dict(zip(cls.fieldnames, cls.fieldtypes))
@@ -278,11 +280,15 @@ class _Layout:
         self.crc_extra_byte = bytes((cls.crc_extra,))
         self.zeros = bytes(self.struct.size)  # pads a truncated payload (MAVLink 2 drops trailing zeros)
         # the common case, no field an array or text: one C call each way, fields in wire order in the tuple
+        # (and more than one field: an itemgetter of one item gives the item, not a tuple)
         self.plain = all(n == 0 for _, n, _ in self.wire) and "char" not in cls.fieldtypes and len(self.wire) > 1
         wire_index = {f: k for k, (f, _, _) in enumerate(self.wire)}
         # `Codec.frame` takes every type whose only arrays are text (one bytes value each)
         self.positional = all(n == 0 or char for _, n, char in self.wire) and len(self.wire) > 1
-        self._to_wire = operator.itemgetter(*(self.fields.index(f) for f, _, _ in self.wire))
+        order = [self.fields.index(f) for f, _, _ in self.wire]
+        self._to_wire: Any = None
+        if self.positional:
+            self._to_wire = _SAME_ORDER if order == sorted(order) else operator.itemgetter(*order)
         self._wire_getter = operator.itemgetter(*(f for f, _, _ in self.wire))
         # per field in definition order: where its value starts in the unpacked tuple, and how many items it has
         self._slices = [(sum(cls.lengths[:o]), cls.lengths[o]) for o in cls.orders]
@@ -333,6 +339,7 @@ def _text(raw: bytes) -> str:
 
 
 _MISSING = object()
+_SAME_ORDER = object()  # a type whose wire order is its definition order: values go to struct.pack as given
 _LAYOUTS: dict[int, _Layout] = {}
 _BY_NAME: dict[str, _Layout] = {}
 
@@ -403,10 +410,11 @@ class Codec:
         The hot path's encoder: `lay.fields` names the order (pymavlink's constructor order, the
         message definition's). ValueError as `encode`.
         """
-        if not lay.positional:
+        to_wire = lay._to_wire
+        if to_wire is None:
             raise TypeError(f"{lay.name} has array fields: use encode()")
         try:
-            payload = lay.struct.pack(*lay._to_wire(values))
+            payload = lay.struct.pack(*(values if to_wire is _SAME_ORDER else to_wire(values)))
         except (struct.error, OverflowError) as exc:
             raise ValueError(f"{lay.name}: field out of range: {exc}") from None
         return self._frame(lay, payload)
@@ -416,7 +424,8 @@ class Codec:
         seq = self.seq
         self.seq = (seq + 1) & 0xFF
         core = _HEADER.pack(len(payload), self._flags, 0, seq, self.sysid, self.compid, lay.msgid_bytes) + payload
-        frame = b"".join((_MAGIC, core, _crc_wire(core + lay.crc_extra_byte)))
+        crc = binascii.crc_hqx((core + lay.crc_extra_byte).translate(_REVERSED), 0xFFFF) * 2  # see _crc_wire
+        frame = b"".join((_MAGIC, core, _CRC_WIRE[crc : crc + 2]))
         if self.key is not None:
             frame += _SIGN_BLOCK.pack(self.link_id, self.timestamp)[:7]
             frame += hashlib.sha256(self.key + frame).digest()[:6]
