@@ -21,6 +21,7 @@ import json
 import os
 import threading
 import time
+import timeit
 from collections import Counter
 from pathlib import Path
 
@@ -94,6 +95,77 @@ def equivalence(mission: mission_mod.Mission, episodes: int) -> dict:
     return out
 
 
+# how often each part of the MAVLink path runs per decision point (3 searchers): the lock-step round
+PER_DECISION = {
+    "geodesy plane -> lat/lon, north rotation (fleet, 1 point)": 4,
+    "build + encode GLOBAL_POSITION_INT (fleet)": 3,
+    "build + encode ADSB_VEHICLE (fleet)": 1,
+    "parse GLOBAL_POSITION_INT + ADSB_VEHICLE datagram (pilot, 4 frames)": 1,
+    "handle GLOBAL_POSITION_INT (pilot)": 3,
+    "geodesy lat/lon -> plane, north rotation (pilot, 1 point)": 4,
+    "encode COMMAND_INT (pilot)": 3,
+    "parse COMMAND_INT datagram (fleet, 3 frames)": 1,
+    "answer COMMAND_INT: route, rules, ACK frame, steer (fleet)": 3,
+    "parse COMMAND_ACK datagram (pilot, 3 frames)": 1,
+    "handle COMMAND_ACK (pilot)": 3,
+}
+
+
+def floor(mission: mission_mod.Mission, number: int = 20000) -> dict:
+    """CPU us of each part of the MAVLink path in isolation (hot caches: a best case), and their sum per decision.
+
+    The in-loop cost is higher (the parts evict each other from the caches); the difference between
+    the two is what no single part shows.
+    """
+    from aerosurv_fdm.mavlink import modes, pilot, telemetry, vehicle
+    from aerosurv_fdm.mavlink.fleet import Fleet
+    from aerosurv_fdm.mavlink.flight import StepFlight
+    from aerosurv_fdm.mavlink.session import make_pilot
+    from aerosurv_fdm.world.episodes import draw_episodes, rng
+
+    flight = StepFlight(mission)
+    fleet = Fleet(mission, flight)
+    fleet_end, pilot_end = link.memory_pair()
+    port = fleet.add_link("pilot", fleet_end)
+    flight.reset(draw_episodes(rng(1, "episodes"), 1))
+    for v in fleet.searchers:
+        v.control.mode = modes.GUIDED  # as the pilot leaves them
+    me = make_pilot(mission, make_policy("intercept", mission), pilot_end, 1, None, flight.frame)
+    state = flight.searchers()[0]
+    target = fleet._target()
+    lat, lon = state.lat_deg, state.lon_deg
+    codec, parser = link.Codec(2, 1), link.Parser()
+    position = telemetry.global_position(codec, state, 360000, 0.0)
+    burst = position * 3 + telemetry.adsb(codec, target)
+    command = link.Codec(246, 191).frame(pilot.COMMAND_INT, 2, 1, 0, link.CMD_GUIDED_CHANGE_HEADING, 0, 0, 0.0,
+                                         123.0, 5.66, 0.0, 0, 0, 0.0)
+    ack = codec.frame(vehicle.COMMAND_ACK, link.CMD_GUIDED_CHANGE_HEADING, 0, 0, 0, 246, 191)
+    (position_msg,), (command_msg,), (ack_msg,) = parser.feed(position), parser.feed(command), parser.feed(ack)
+    ops = {
+        "geodesy plane -> lat/lon, north rotation (fleet, 1 point)": lambda: flight.frame.point_geodetic_rotation(
+            120.0, -80.0),
+        "build + encode GLOBAL_POSITION_INT (fleet)": lambda: telemetry.global_position(codec, state, 360000, 0.0),
+        "build + encode ADSB_VEHICLE (fleet)": lambda: telemetry.adsb(codec, target),
+        "parse GLOBAL_POSITION_INT + ADSB_VEHICLE datagram (pilot, 4 frames)": lambda: me.parser.feed(burst),
+        "handle GLOBAL_POSITION_INT (pilot)": lambda: me._handle(position_msg),
+        "geodesy lat/lon -> plane, north rotation (pilot, 1 point)": lambda: flight.frame.point_plane_rotation(
+            lat, lon),
+        "encode COMMAND_INT (pilot)": lambda: codec.frame(pilot.COMMAND_INT, 2, 1, 0, 43002, 0, 0, 0.0, 123.0, 5.66,
+                                                          0.0, 0, 0, 0.0),
+        "parse COMMAND_INT datagram (fleet, 3 frames)": lambda: port.parser.feed(command * 3),
+        "answer COMMAND_INT: route, rules, ACK frame, steer (fleet)": lambda: fleet._dispatch(port, command_msg, [],
+                                                                                             []),
+        "parse COMMAND_ACK datagram (pilot, 3 frames)": lambda: me.parser.feed(ack * 3),
+        "handle COMMAND_ACK (pilot)": lambda: me._handle(ack_msg),  # no command pending: the shortest path
+    }
+    each = {
+        name: round(min(timeit.repeat(op, number=number, repeat=7, timer=time.process_time)) / number * 1e6, 3)
+        for name, op in ops.items()
+    }
+    return {"us_each": each, "per_decision": PER_DECISION,
+            "us_per_decision": round(sum(each[k] * n for k, n in PER_DECISION.items()), 1)}
+
+
 class _WindowDone(Exception):
     """The measurement window is over."""
 
@@ -163,6 +235,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5, help="interleaved rounds of both modes; the best of each counts")
     ap.add_argument("--policy", default="intercept")
     ap.add_argument("--jsbsim-episodes", type=int, default=3)
+    ap.add_argument("--floor", action=argparse.BooleanOptionalAction, default=True,
+                    help="time each part of the MAVLink path alone (per frame and per decision)")
     ap.add_argument("--window", type=float, default=20.0, help="seconds of the GCS-link measurement (0 = skip)")
     ap.add_argument(
         "--equivalence", type=int, default=1000, metavar="N", help="episodes per baseline (0 = skip)"
@@ -173,6 +247,8 @@ def main() -> None:
                                                                    args.policy)}
     if args.jsbsim_episodes:
         out["jsbsim"] = overhead(mission, "jsbsim", args.jsbsim_episodes, 3, args.policy, ("bare",))
+    if args.floor:
+        out["floor"] = floor(mission)
     if args.equivalence:
         out["equivalence"] = equivalence(mission, args.equivalence)
     if args.window:
