@@ -29,8 +29,8 @@ from aerosurv_fdm.errors import AerosurvError
 
 RAY_REQUIREMENT = "ray[client]==2.58.0"
 MAX_RETRIES = 3  # a task whose worker dies (OOM, kill -9, lost node) runs again, up to this often
-# Ray's cost per task with tasks queued ahead, per worker: 3.9-4.5 ms measured by tools/bench_ray.py on
-# the (loaded) 2-core machine. It sets the fewest items per task that keep it under OVERHEAD_BUDGET.
+# Ray's cost per task with tasks queued ahead, per worker: 3.5-4.5 ms measured by tools/bench_ray.py on
+# the 2-core machine, quiet and loaded. It sets the fewest items per task that keep it under OVERHEAD_BUDGET.
 TASK_OVERHEAD_S = 0.004
 OVERHEAD_BUDGET = 0.05
 WAIT_S = 0.2  # longest wait for a result in one call: Python runs its Ctrl-C handler between calls, not inside

@@ -6,6 +6,10 @@ Why: `--workers N` must pay for itself. In one run this measures
   * Ray's overhead per task: empty evaluation chunks (the same task object, no episodes) pushed through
     the runner with N in flight, and one at a time;
   * a worker's first-task cost (imports, numba cache loads): its first chunk minus its later ones;
+  * the machine's own ceiling: the same episodes split into N plain processes (no Ray) run side by
+    side, timed once each is warm. Two busy processes on two cores often run slower each than one
+    alone (shared caches, memory bandwidth, a virtual machine's hosts), so this is what any process
+    farm could give here, and Ray's speedup is to be read against it;
 then forecasts the wall time of `--forecast` episodes on 1, 2, 16 and 64 cores from these figures:
   T(1) = E c;  T(W) = S + (E c + ceil(E / k) o) / W + k c   (W > 1)
 with c the serial cost per episode, o the overhead per task, k episodes per task (the fewest with
@@ -27,6 +31,8 @@ import os
 import statistics
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -55,6 +61,23 @@ def first_task_cost(placement: parallel.Placement) -> float:
     """Mean over worker processes of (first task - mean of its later tasks), seconds."""
     extra = [times[0] - statistics.mean(times[1:]) for times in placement.task_s.values() if len(times) > 1]
     return statistics.mean(extra) if extra else 0.0
+
+
+def _warm(seconds: float) -> int:
+    """Holds a pool process for a moment, so that every process of the pool gets one and loads the code."""
+    time.sleep(seconds)
+    return os.getpid()
+
+
+def plain_processes(task: EvalTask, workers: int) -> float:
+    """Wall seconds of the task's episodes cut into `workers` equal ranges, one plain process each."""
+    ranges = parallel.spans(len(task.episodes), math.ceil(len(task.episodes) / workers))
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        list(pool.map(_warm, [1.0] * workers))
+        list(pool.map(task, [(0, 0)] * workers))  # imports and compiled kernels loaded in every process
+        start = time.perf_counter()
+        list(pool.map(task, ranges))
+        return time.perf_counter() - start
 
 
 def forecast(episodes: int, cores: int, c: float, o: float, startup_s: float) -> dict[str, float]:
@@ -98,6 +121,8 @@ def main(argv: list[str] | None = None) -> int:
         placement, runner.placement = runner.placement, parallel.Placement()
         o_pipelined, o_alone = overhead_per_task(runner, task, args.overhead_tasks)
     total = time.perf_counter() - started
+    ceiling_s = plain_processes(task, args.workers)
+    ceiling = serial.wall_s / ceiling_s
     same = bool(np.array_equal(serial.outcomes, spread.outcomes) and np.array_equal(serial.steps, spread.steps))
     warm = first_task_cost(placement)
     cold = first - c  # the first result waits for a fresh worker to import the code, then for one episode
@@ -113,6 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"Ray per task: {1e3 * o_pipelined:.2f} ms pipelined, {1e3 * o_alone:.2f} ms one at a time; "
           f"first result after {first:.2f} s ({cold:.2f} s more than an episode: a fresh worker loading the "
           f"code); a worker's first task runs {warm:.2f} s longer than its others", file=sys.stderr)
+    print(f"the machine's ceiling: {args.workers} plain processes (no Ray) side by side took {ceiling_s:.1f} s, "
+          f"{ceiling:.2f}x the serial run; Ray reached {serial.wall_s / wall / ceiling:.0%} of it", file=sys.stderr)
     startup = runner.startup_s + max(cold, 0.0) + max(warm, 0.0)
     table = {str(w): forecast(args.forecast, w, c, o_pipelined, startup) for w in CORES}
     for w, row in table.items():
@@ -128,6 +155,8 @@ def main(argv: list[str] | None = None) -> int:
             "serial_s": round(serial.wall_s, 2), "per_episode_s": round(c, 4), "parallel_s": round(wall, 2),
             "ray_startup_s": round(runner.startup_s, 2), "speedup": round(serial.wall_s / wall, 3),
             "speedup_with_startup": round(serial.wall_s / (wall + runner.startup_s), 3), "identical": same,
+            "plain_processes_s": round(ceiling_s, 2), "ceiling_speedup": round(ceiling, 3),
+            "share_of_ceiling": round(serial.wall_s / wall / ceiling, 3),
             "tasks": placement.tasks, "chunk": chunk, "first_task_extra_s": round(warm, 3),
             "first_result_s": round(first, 3), "worker_cold_start_s": round(cold, 3),
             "per_episode_in_worker_s": round(inside, 4), "worker_busy_share": round(busy, 4),
