@@ -6,7 +6,8 @@ child that fills numba's on-disk cache (the timed child then only loads the comp
     python tools/bench_learner.py                      # paper-cond1/2/3, 20 000 episodes each
     python tools/bench_learner.py paper-cond1 --episodes 5000 --set searchers.count=4
     python tools/bench_learner.py --truncation RUN_DIR # dense vs truncated W on the full 10^7 grid
-    python tools/bench_learner.py flight-cond2 --rules  # simultaneous vs paper detection rule, same mission
+    python tools/bench_learner.py flight-cond2 --rules --repeat 3  # simultaneous vs paper rule, best of 3
+                                                                   # interleaved runs of each
 """
 
 from __future__ import annotations
@@ -55,8 +56,9 @@ def _spawn(mission_name: str, episodes: int, overrides: list[str]) -> tuple[int,
     return proc.returncode, proc.stdout, proc.stderr
 
 
-def measure(mission_name: str, episodes: int, overrides: list[str]) -> dict:
-    _spawn(mission_name, 200, overrides)  # warm-up: compile into numba's cache
+def measure(mission_name: str, episodes: int, overrides: list[str], warm_up: bool = True) -> dict:
+    if warm_up:
+        _spawn(mission_name, 200, overrides)  # compile into numba's cache
     code, out, err = _spawn(mission_name, episodes, overrides)
     if code != 0:
         return {"mission": mission_name, "overrides": overrides, "error": err.strip().splitlines()[-1:]}
@@ -69,13 +71,21 @@ def measure(mission_name: str, episodes: int, overrides: list[str]) -> dict:
             "us_per_decision": round(1e6 * result["wall_s"] / result["decisions"], 2)}
 
 
-def rules(mission_name: str, episodes: int, overrides: list[str]) -> dict:
+def rules(mission_name: str, episodes: int, overrides: list[str], repeat: int = 1) -> dict:
     """The same mission trained under both detection rules: wall time and time per decision, and their ratios
-    (episodes last longer under one rule than the other, so the per-decision ratio is the like-for-like one)."""
-    rows = {rule: measure(mission_name, episodes, [*overrides, f"detection.rule={rule}"])
-            for rule in ("paper", "simultaneous")}
+    (episodes last longer under one rule than the other, so the per-decision ratio is the like-for-like one).
+    The runs of the two rules alternate and each keeps its fastest, so a slow moment of the machine does
+    not land on one rule only."""
+    sets = {rule: [*overrides, f"detection.rule={rule}"] for rule in ("paper", "simultaneous")}
+    runs: dict[str, list[dict]] = {rule: [] for rule in sets}
+    for i in range(repeat):
+        for rule, rule_overrides in sets.items():
+            runs[rule].append(measure(mission_name, episodes, rule_overrides, warm_up=i == 0))
+    rows = {rule: min(found, key=lambda row: row["wall_s"]) for rule, found in runs.items()}
     sim, pap = rows["simultaneous"], rows["paper"]
-    return {"mission": mission_name, "rows": rows, "wall_ratio": round(sim["wall_s"] / pap["wall_s"], 3),
+    return {"mission": mission_name, "repeat": repeat, "rows": rows,
+            "wall_s": {rule: [row["wall_s"] for row in found] for rule, found in runs.items()},
+            "wall_ratio": round(sim["wall_s"] / pap["wall_s"], 3),
             "per_decision_ratio": round(sim["us_per_decision"] / pap["us_per_decision"], 3)}
 
 
@@ -120,6 +130,7 @@ def main() -> None:
     p.add_argument("--truncation", type=Path, default=None, metavar="RUN_DIR")
     p.add_argument("--states", type=int, default=5)
     p.add_argument("--rules", action="store_true", help="compare the two detection rules on each mission")
+    p.add_argument("--repeat", type=int, default=1, help="with --rules: runs per rule, the fastest kept")
     args = p.parse_args()
     if args.child:
         print(json.dumps(child(args.missions[0], args.episodes, args.overrides)))
@@ -129,7 +140,8 @@ def main() -> None:
             print(json.dumps(row))
         return
     for name in args.missions:
-        row = rules(name, args.episodes, args.overrides) if args.rules else measure(name, args.episodes, args.overrides)
+        row = (rules(name, args.episodes, args.overrides, args.repeat) if args.rules
+               else measure(name, args.episodes, args.overrides))
         print(json.dumps(row), flush=True)
 
 
