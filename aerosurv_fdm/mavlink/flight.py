@@ -275,7 +275,7 @@ class FineFlight:
     def set_bank_limit(self, i: int, bank_deg: float) -> None:
         self.bank_deg[i] = bank_deg
         if self.world.truth is not None:
-            self.world.pilots[0][i].bank_limit = math.radians(bank_deg)
+            self.world.set_bank_limit(0, i, bank_deg)
 
     def _steer_orbit(self, i: int, orbit: guidance.Orbit) -> None:
         x, y = self.world.truth.searcher_xy[0, i]

@@ -159,6 +159,10 @@ class JsbsimWorld:
         self.heading_cmd[b, i] = self.frame.plane_heading(course_true_deg, lat, lon)
         self._sense()
 
+    def set_bank_limit(self, b: int, i: int, bank_deg: float) -> None:
+        """The bank limit of searcher i's autopilot in episode b from now on (an operator's ROLL_LIMIT_DEG)."""
+        self.pilots[b][i].bank_limit = math.radians(bank_deg)
+
     def flight_state(self, b: int, i: int) -> dict[str, float]:
         """The aircraft's state (SI, degrees) plus its plane position (km) and heading (rad)."""
         state = self.fdms[b][i].state()
