@@ -209,7 +209,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     record = {
-        "mission": base.name, "policy": args.policy, "seed": seed, "episodes": args.episodes,
+        "mission": base.name, "policy": args.policy, "greedy": args.greedy, "seed": seed, "episodes": args.episodes,
         "overrides": args.overrides, "jsbsim_overrides": args.jsbsim_overrides, "rows": rows, "diffs": diffs,
         "deviation_km": {t: {str(d): v.tolist() for d, v in dv.items()} for t, dv in devs.items()},
         "outcomes": {**{k: v.tolist() for k, v in kin.items()}, "jsbsim": jsb.tolist()}, "speed": speed,

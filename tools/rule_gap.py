@@ -33,7 +33,7 @@ from compare_backends import paired_difference  # noqa: E402  (the same interval
 
 def gaps(record: dict) -> list[dict]:
     base = mission_mod.load(record["mission"], tuple(record["overrides"]))
-    policy = make_policy(record["policy"], base)
+    policy = make_policy(record["policy"], base, greedy=record.get("greedy", False))
     episodes = draw_episodes(rng(record["seed"], "episodes"), record["episodes"])
     jsb = np.asarray(record["outcomes"]["jsbsim"])
     ok = jsb >= 0  # flight errors (-1) are left out, as in the comparison
