@@ -74,13 +74,16 @@ class Session:
 
 
 def _distance_home(session: Session, i: int) -> dict[int, float]:
-    """Step -> km to home of searcher i, from the first GLOBAL_POSITION_INT the operator received in that step."""
+    """Decision step -> km to home of searcher i, from the GLOBAL_POSITION_INT stamped at that decision point
+    (time_boot_ms = k x 360 000). The streamed reports between decisions follow the wall clock, so which of
+    them arrives first in a step depends on how fast the machine flies; the decision reports do not."""
     frame, home = session.flight.frame, session.flight.home_xy[i]
+    step_ms = round(session.mission.dt_h * 3_600_000)
     out: dict[int, float] = {}
-    for t, m in session.seen:
-        if m.get_type() == "GLOBAL_POSITION_INT" and m.get_srcSystem() == i + 1 and t not in out:
+    for _, m in session.seen:
+        if m.get_type() == "GLOBAL_POSITION_INT" and m.get_srcSystem() == i + 1 and m.time_boot_ms % step_ms == 0:
             x, y = frame.to_plane(m.lat / 1e7, m.lon / 1e7)
-            out[t] = math.hypot(float(x) - home[0], float(y) - home[1])
+            out[m.time_boot_ms // step_ms] = math.hypot(float(x) - home[0], float(y) - home[1])
     return out
 
 
