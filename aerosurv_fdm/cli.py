@@ -38,6 +38,11 @@ def main(argv: list[str] | None = None) -> int:
     except AerosurvError as exc:
         print(f"aerosurv {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path the user gave that cannot be written or read (permissions, a full disk)
+        if exc.filename is None:
+            raise
+        print(f"aerosurv {args.command}: error: {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt as exc:
         hint = f", resume with: {exc.resume}" if isinstance(exc, Interrupted) else ""
         print(f"aerosurv {args.command}: interrupted{hint}", file=sys.stderr)

@@ -132,6 +132,46 @@ def test_bad_numbers_are_rejected_before_anything_runs(argv, tmp_path, monkeypat
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("argv", [
+    ["evaluate", "smoke", "--policy", "random", "--per-episode", "taken"],  # a folder where the CSV goes
+    ["evaluate", "smoke", "--policy", "random", "--per-episode", "note.txt/rows.csv"],  # under a file
+    ["evaluate", "smoke", "--policy", "random", "--plot-episodes", "1", "--out", "note.txt"],
+    ["train", "smoke", "--out", "note.txt"],
+    ["run", "smoke", "--out", "note.txt"],
+    ["fly", "smoke", "--policy", "pursuit", "--out", "note.txt"],
+    ["sweep", "smoke", "--seeds", "1", "--out", "note.txt"],
+])
+def test_an_output_path_of_the_wrong_kind_is_rejected_before_anything_runs(argv, tmp_path, monkeypatch, capsys):
+    """A long run must not end in a traceback (and lose its results) because --out or --per-episode was wrong."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").mkdir()
+    (tmp_path / "note.txt").write_text("mine")
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "error: argument --" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["note.txt", "taken"]
+    assert not any((tmp_path / "taken").iterdir())
+
+
+def test_a_path_that_cannot_be_written_is_one_line(tmp_path, monkeypatch, capsys):
+    from aerosurv_fdm.commands import evaluate as evaluate_cmd
+
+    def refuse(path, result):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(evaluate_cmd, "write_per_episode", refuse)
+    out = tmp_path / "rows.csv"
+    assert main(["evaluate", "smoke", "--policy", "random", "--episodes", "5", "--per-episode", str(out)]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [f"aerosurv evaluate: error: {out}: Permission denied"]
+
+
+def test_keygen_refuses_a_folder(tmp_path, capsys):
+    assert main(["keygen", str(tmp_path), "--force"]) == 2
+    assert "is a folder" in capsys.readouterr().err and list(tmp_path.iterdir()) == []
+
+
 def test_resume_with_another_mission_is_refused_naming_both(smoke_run, tmp_path, capsys):
     """Defect 5: `train paper-cond3 --resume --out <a paper-cond2 run>` continued silently."""
     run = tmp_path / "run"

@@ -49,6 +49,24 @@ def seed_value(text: str) -> int:
     return value
 
 
+def out_folder(text: str) -> str:
+    """argparse type of an output folder: an existing file there is rejected before anything runs."""
+    if Path(text).exists() and not Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a file, not a folder")
+    return text
+
+
+def out_file(text: str) -> str:
+    """argparse type of an output file: a folder there is rejected before anything runs (and nothing is lost
+    at the end of a long run)."""
+    if Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a folder, not a file")
+    parent = next((q for q in Path(text).absolute().parents if q.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{parent} is a file, not a folder")
+    return text
+
+
 def add_seed_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=seed_value, default=None, help="root seed (default: the mission's seed)")
 

@@ -15,6 +15,8 @@ from aerosurv_fdm.commands.common import (
     emit,
     load_mission,
     non_negative_int,
+    out_file,
+    out_folder,
     plural,
     positive_int,
     rates_table,
@@ -35,8 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", choices=BACKENDS, default="kinematic")
     p.add_argument("--plot-episodes", type=non_negative_int, default=0, metavar="K",
                    help="write PNGs of the first K episodes")
-    p.add_argument("--out", default=None, help="folder for pictures (default runs/<mission>-eval)")
-    p.add_argument("--per-episode", default=None, metavar="CSV",
+    p.add_argument("--out", type=out_folder, default=None, help="folder for pictures (default runs/<mission>-eval)")
+    p.add_argument("--per-episode", type=out_file, default=None, metavar="CSV",
                    help="write every episode's outcome and steps (episode, outcome, steps) to this CSV")
     add_episode_options(p, episodes=1000)
     add_worker_options(p)

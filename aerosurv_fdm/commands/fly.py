@@ -25,6 +25,7 @@ from aerosurv_fdm.commands.common import (
     add_mission_argument,
     emit,
     load_mission,
+    out_folder,
     plural,
     seed_of,
 )
@@ -45,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_mission_argument(p)
     p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
-    p.add_argument("--out", default=None, help="output folder (default runs/<mission>-fly)")
+    p.add_argument("--out", type=out_folder, default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)
     add_worker_options(p)
     fly_mavlink.add_arguments(p)

@@ -18,6 +18,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.file.is_dir():
+        raise AerosurvError(f"{args.file} is a folder; give the key file's name")
     folder = args.file.parent
     if not folder.is_dir():
         if not args.parents:

@@ -17,6 +17,7 @@ from aerosurv_fdm.commands.common import (
     emit,
     load_mission,
     non_negative_int,
+    out_folder,
     plural,
     positive_int,
     rates_table,
@@ -39,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="draw the first K evaluation episodes of every policy (default 3)")
     p.add_argument("--fly-episodes", type=non_negative_int, default=2,
                    help="of the evaluation episodes, fly this many in JSBSim (default 2)")
-    p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     add_output_options(p)
     p.set_defaults(func=main)
 

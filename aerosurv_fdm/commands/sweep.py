@@ -19,6 +19,7 @@ from aerosurv_fdm.commands.common import (
     add_mission_argument,
     emit,
     non_negative_int,
+    out_folder,
     positive_int,
     resume_command,
 )
@@ -41,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="training episodes per run (default: the mission's plan)")
     p.add_argument("--eval-episodes", type=non_negative_int, default=5000,
                    help="evaluation episodes per trained run, on new episodes (default 5000; 0: none)")
-    p.add_argument("--out", default=None, help="sweep folder (default runs/sweep-<mission>)")
+    p.add_argument("--out", type=out_folder, default=None, help="sweep folder (default runs/sweep-<mission>)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last stdout line")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no line per run")
     add_worker_options(p, "training runs")

@@ -16,6 +16,7 @@ from aerosurv_fdm.commands.common import (
     add_mission_argument,
     emit,
     load_mission,
+    out_folder,
     plural,
     resumable,
 )
@@ -33,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="psev (the paper's RBF network) or mappo (default: the mission's training.learner)")
     p.add_argument("--device", choices=DEVICES, default="cpu",
                    help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
-    p.add_argument("--out", default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
     add_episode_options(p, episodes=None)
