@@ -7,7 +7,7 @@ import importlib
 import sys
 
 from aerosurv_fdm import compiled
-from aerosurv_fdm.errors import AerosurvError, Interrupted
+from aerosurv_fdm.errors import AerosurvError, Interrupted, user_error
 
 COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay")
 
@@ -35,13 +35,11 @@ def main(argv: list[str] | None = None) -> int:
     compiled.on_next_compile(None if getattr(args, "quiet", False) else _compile_notice)
     try:
         return int(args.func(args) or 0)
-    except AerosurvError as exc:
-        print(f"aerosurv {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # a path the user gave that cannot be written or read (permissions, a full disk)
-        if exc.filename is None:
+    except (AerosurvError, OSError) as exc:  # OSError: a path the user gave that cannot be read or written
+        line = user_error(exc)
+        if line is None:
             raise
-        print(f"aerosurv {args.command}: error: {exc.filename}: {exc.strerror}", file=sys.stderr)
+        print(f"aerosurv {args.command}: error: {line}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         hint = f", resume with: {exc.resume}" if isinstance(exc, Interrupted) else ""

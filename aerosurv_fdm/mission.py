@@ -176,10 +176,6 @@ class Mission:
     def total_episodes(self) -> int:
         return sum(stage.episodes for stage in self.stages)
 
-    def with_radius(self, radius_km: float) -> Mission:
-        """The same mission in an area of another radius (a curriculum stage)."""
-        return dataclasses.replace(self, area=AreaConfig(radius_km=radius_km))
-
     def to_dict(self) -> dict[str, Any]:
         return _plain(dataclasses.asdict(self))
 

@@ -29,9 +29,10 @@ import numpy as np
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import parallel
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
-from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.errors import run_tool
 from aerosurv_fdm.evaluate import FLIGHT_ERROR, EvalTask, evaluate
 from aerosurv_fdm.evaluate import run as run_evaluation
+from aerosurv_fdm.learn.mappo_config import is_mappo
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
@@ -186,10 +187,10 @@ def main(argv: list[str] | None = None) -> int:
     seed = base.seed if args.seed is None else args.seed
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
 
-    if args.no_mission_check:
+    if args.no_mission_check and not is_mappo(Path(args.policy)):  # a MAPPO policy checks only its interface
         from aerosurv_fdm.learn.policy import load_policy
 
-        policy = load_policy(Path(args.policy), base, strict=False)
+        policy = load_policy(Path(args.policy), base, greedy=args.greedy, strict=False)
     else:
         policy = make_policy(args.policy, base, greedy=args.greedy)  # a trained policy is checked against its mission
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
@@ -209,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     record = {
-        "mission": base.name, "policy": args.policy, "greedy": args.greedy, "seed": seed, "episodes": args.episodes,
+        "mission": base.name, "source": args.mission, "policy": args.policy, "greedy": args.greedy, "seed": seed,
+        "episodes": args.episodes,
         "overrides": args.overrides, "jsbsim_overrides": args.jsbsim_overrides, "rows": rows, "diffs": diffs,
         "deviation_km": {t: {str(d): v.tolist() for d, v in dv.items()} for t, dv in devs.items()},
         "outcomes": {**{k: v.tolist() for k, v in kin.items()}, "jsbsim": jsb.tolist()}, "speed": speed,
@@ -221,7 +223,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except AerosurvError as exc:  # a bad mission, policy or cluster: one line, as the CLI does
-        sys.exit(f"compare_backends: error: {exc}")
+    run_tool("compare_backends", main)

@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 from reachability import share  # noqa: E402  (tools/reachability.py beside this file)
 
 from aerosurv_fdm import mission as mission_mod  # noqa: E402
+from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.evaluate import EvalResult, evaluate  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies import Policy  # noqa: E402
@@ -164,4 +165,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_tool("mappo_behaviour", main)

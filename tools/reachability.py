@@ -25,6 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from aerosurv_fdm import mission as mission_mod  # noqa: E402
+from aerosurv_fdm.errors import run_tool
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies.baselines import intercept_time  # noqa: E402
 from aerosurv_fdm.world.episodes import draw_episodes, initial_truth, rng, searcher_start  # noqa: E402
@@ -82,4 +83,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_tool("reachability", main)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -27,7 +26,7 @@ import numpy as np
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import sweep
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
-from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.errors import run_tool
 from aerosurv_fdm.evaluate import Trajectory, evaluate
 from aerosurv_fdm.learn.policy import load_policy
 from aerosurv_fdm.learn.trainer import with_seed
@@ -263,7 +262,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except AerosurvError as exc:  # a bad mission, run folder or cluster: one line, as the CLI does
-        sys.exit(f"reproduce_paper: error: {exc}")
+    run_tool("reproduce_paper", main)

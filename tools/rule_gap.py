@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.errors import AerosurvError, run_tool
 from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import Sentinel
@@ -32,7 +33,7 @@ from compare_backends import paired_difference  # noqa: E402  (the same interval
 
 
 def gaps(record: dict) -> list[dict]:
-    base = mission_mod.load(record["mission"], tuple(record["overrides"]))
+    base = mission_mod.load(record.get("source", record["mission"]), tuple(record["overrides"]))
     policy = make_policy(record["policy"], base, greedy=record.get("greedy", False))
     episodes = draw_episodes(rng(record["seed"], "episodes"), record["episodes"])
     jsb = np.asarray(record["outcomes"]["jsbsim"])
@@ -47,7 +48,8 @@ def gaps(record: dict) -> list[dict]:
             d = paired_difference(jsb[ok] == Outcome.SUCCESS, kin[ok] == Outcome.SUCCESS)
             rows.append({"rule": rule, "turn": turn, "kinematic_success": float(np.mean(kin == Outcome.SUCCESS)),
                          "jsbsim_success": float(np.mean(jsb == Outcome.SUCCESS)),
-                         "diff_points": [round(100 * x, 2) for x in d], "same_outcome": float(np.mean(kin == jsb))})
+                         "diff_points": [round(100 * x, 2) for x in d],
+                         "same_outcome": float(np.mean(kin[ok] == jsb[ok]))})
     return rows
 
 
@@ -58,7 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     out = {}
     for path in args.records:
-        record = json.loads(path.read_text())
+        try:
+            record = json.loads(path.read_text())
+        except ValueError as exc:
+            raise AerosurvError(f"{path}: not a compare_backends record ({exc})") from None
         out[str(path)] = rows = gaps(record)
         if not args.json:
             print(f"\n{record['mission']} {' '.join(record['overrides'])} policy {record['policy']} "
@@ -77,4 +82,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_tool("rule_gap", main)

@@ -29,18 +29,6 @@ def frame_length(buf: bytes, start: int = 0) -> int:
     return 0
 
 
-def split_frames(datagram: bytes) -> list[bytes]:
-    """The whole frames of a datagram, in order (a partial tail is dropped)."""
-    out, i = [], 0
-    while i < len(datagram):
-        n = frame_length(datagram, i)
-        if n == 0 or i + n > len(datagram):
-            break
-        out.append(datagram[i : i + n])
-        i += n
-    return out
-
-
 class TlogWriter:
     """Appends frames with wall-clock µs timestamps; flushes on close."""
 
