@@ -336,3 +336,16 @@ def test_replay_draws_one_panel_per_episode(tmp_path, capsys):
     assert all(e.ufv_name.startswith("UFV") and len(e.ufv) > 1 for e in episodes)
     names = {vehicle_name(s, mission.mavlink) for s in episodes[0].vehicles}
     assert names == {"searcher 1", "searcher 2", "searcher 3", "sentinel"}
+
+
+def test_fly_writes_the_same_logs_with_a_tlog_and_a_speed(tmp_path, capsys):
+    """Defect 6: with --gcs, --tlog or --speed, fly wrote no CSV/PNG and ignored --out."""
+    names = []
+    for tag, extra in (("plain", []), ("tlog", ["--tlog", str(tmp_path / "f.tlog"), "--speed", "max"])):
+        out = tmp_path / tag
+        assert main(["fly", "smoke", "--policy", "pursuit", "--backend", "kinematic", "--episodes", "1", "--quiet",
+                     "--out", str(out), *extra]) == 0
+        names.append(sorted(p.name for p in out.iterdir()))
+    assert names[0] == names[1]
+    assert any(n.endswith(".csv") for n in names[0]) and any(n.endswith(".png") for n in names[0])
+    assert (tmp_path / "f.tlog").stat().st_size > 0
