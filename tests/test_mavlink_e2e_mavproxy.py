@@ -89,6 +89,16 @@ class Console:
         raise AssertionError(f"MAVProxy never printed /{pattern}/ in {timeout} s; got: {self.seen[-15:]}")
 
 
+def _quit_mavproxy(mavproxy: subprocess.Popen) -> None:
+    """End MAVProxy as a user would (EOF on its console), and stop it if it does not go."""
+    if mavproxy.stdin:
+        mavproxy.stdin.close()
+    try:
+        mavproxy.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        _stop(mavproxy)
+
+
 def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         proc.terminate()
@@ -135,11 +145,6 @@ def test_mavproxy_sees_the_fleet_and_turns_a_searcher(tmp_path, backend):
         assert last is not None and abs((last - HEADING + 180) % 360 - 180) < 2.0, f"searcher 2 course {last}"
         assert fly.poll() is None, fly.stderr.read()
     finally:
-        if mavproxy.stdin:
-            mavproxy.stdin.close()  # EOF ends MAVProxy
-        try:
-            mavproxy.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            _stop(mavproxy)
+        _quit_mavproxy(mavproxy)
         _stop(fly)
         observer.close()

@@ -18,7 +18,7 @@ import subprocess
 import time
 from collections import defaultdict
 
-from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _start_fly, _start_mavproxy, _stop
+from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_fly, _start_mavproxy, _stop
 
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link, modes, tlog
@@ -145,11 +145,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         fly.send_signal(signal.SIGINT)  # the tlog is closed on the way out
         assert fly.wait(timeout=30) == 130
     finally:
-        mavproxy.stdin.close()
-        try:
-            mavproxy.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            _stop(mavproxy)
+        _quit_mavproxy(mavproxy)
         _stop(fly)
         observer.link.close()
     printed = "\n".join(console.seen)

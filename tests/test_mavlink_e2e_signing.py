@@ -6,7 +6,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _start_fly, _start_mavproxy, _stop
+from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_fly, _start_mavproxy, _stop
 
 from aerosurv_fdm.mavlink.signing import generate
 
@@ -38,10 +38,5 @@ def test_only_a_keyed_mavproxy_is_obeyed(tmp_path, keyed):
             console.send("status HEARTBEAT")
             console.expect(r"custom_mode : 10\b", timeout=5)  # still AUTO
     finally:
-        if mavproxy.stdin:
-            mavproxy.stdin.close()
-        try:
-            mavproxy.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            _stop(mavproxy)
+        _quit_mavproxy(mavproxy)
         _stop(fly)

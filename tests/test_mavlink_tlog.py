@@ -100,7 +100,7 @@ def test_writer_reader_round_trip(tmp_path):
 
 
 def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
-    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _start_mavproxy, _stop
+    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_mavproxy
 
     path, _ = flown
     port = _free_udp_port()
@@ -123,8 +123,4 @@ def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
         for sysid in (1, 2, 3, 10):
             console.expect(rf"Detected vehicle {sysid}:1", timeout=15)
     finally:
-        mavproxy.stdin.close()
-        try:
-            mavproxy.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            _stop(mavproxy)
+        _quit_mavproxy(mavproxy)

@@ -32,7 +32,6 @@ from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import run_tool
 from aerosurv_fdm.evaluate import FLIGHT_ERROR, EvalTask, evaluate
 from aerosurv_fdm.evaluate import run as run_evaluation
-from aerosurv_fdm.learn.mappo_config import is_mappo
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
@@ -187,12 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     seed = base.seed if args.seed is None else args.seed
     episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
 
-    if args.no_mission_check and not is_mappo(Path(args.policy)):  # a MAPPO policy checks only its interface
-        from aerosurv_fdm.learn.policy import load_policy
-
-        policy = load_policy(Path(args.policy), base, greedy=args.greedy, strict=False)
-    else:
-        policy = make_policy(args.policy, base, greedy=args.greedy)  # a trained policy is checked against its mission
+    policy = make_policy(args.policy, base, greedy=args.greedy, strict=not args.no_mission_check)
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
     kin = {"kinematic": kinematic_outcomes(base, policy, episodes, seed),
            "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}

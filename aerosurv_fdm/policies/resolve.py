@@ -14,8 +14,12 @@ if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
 
-def make_policy(spec: str, mission: Mission, greedy: bool = False) -> Policy:
-    """`random`, `pursuit`, `intercept`, or the path of a training run or checkpoint (PSw/EV or MAPPO)."""
+def make_policy(spec: str, mission: Mission, greedy: bool = False, strict: bool = True) -> Policy:
+    """`random`, `pursuit`, `intercept`, or the path of a training run or checkpoint (PSw/EV or MAPPO).
+
+    `strict`: a PSw/EV checkpoint must come from this very mission (its hash); a MAPPO one is always checked
+    by its interface only (states and actions), so it plays under other rules and team sizes.
+    """
     if spec in BASELINES:
         return BASELINES[spec](mission)
     if not Path(spec).exists():
@@ -28,4 +32,4 @@ def make_policy(spec: str, mission: Mission, greedy: bool = False) -> Policy:
         return load_mappo(Path(spec), mission, greedy=greedy)
     from aerosurv_fdm.learn.policy import load_policy
 
-    return load_policy(Path(spec), mission, greedy=greedy)
+    return load_policy(Path(spec), mission, greedy=greedy, strict=strict)
