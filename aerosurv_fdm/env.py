@@ -6,7 +6,7 @@ agent (`searcher_0`, ...) sees its own sentinel state (a Box in [0, 1]) and pick
 mission's heading changes (Discrete). The reward is Eq. 1 at the end of the episode (r on success,
 else minus the final distance to the UFV over the area's diameter) and 0 before. An episode is
 `terminated` when it succeeds or fails by the mission's failure rules, `truncated` when it hits the
-episode cap that ends an episode whose time limit is switched off (`physics.step_limit`), or when a
+episode cap that ends an episode whose time limit is switched off (`rules.step_limit`), or when a
 JSBSim aircraft fails (a `FlightError`: the episode cannot go on, but the task did not end it; the
 info then holds outcome "flight_error" and the message, and the rewards are 0). All searchers end
 together.
@@ -28,11 +28,12 @@ from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.evaluate import Trajectory
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.sentinel import Sentinel, observe_into
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import rules
 from aerosurv_fdm.world.backends import BACKENDS, make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
+from aerosurv_fdm.world.params import physics_params
 
 RENDER_MODES = ("rgb_array",)
 
@@ -65,9 +66,9 @@ class SurveillanceEnv(ParallelEnv):
         self._observation_spaces = {a: spaces.Box(0.0, 1.0, (self.sentinel.size,), np.float64)
                                     for a in self.possible_agents}
         self._action_spaces = {a: spaces.Discrete(len(mission.actions.deltas_deg)) for a in self.possible_agents}
-        params = physics.pack(mission)
-        self.step_limit = physics.step_limit(params)
-        self._timeout_is_failure = params[physics.FAIL_TIMEOUT] > 0.0
+        self._params = physics_params(mission)
+        self.step_limit = rules.step_limit(self._params)
+        self._timeout_is_failure = self._params.fail_timeout
         self.world: World | None = None
         self._draws: np.random.Generator | None = None
         self._drawn = 0
@@ -170,6 +171,5 @@ class SurveillanceEnv(ParallelEnv):
 
     def _rewards(self, truth: Truth) -> np.ndarray:
         out = np.empty(truth.searcher_heading.shape)
-        physics.rewards(truth.searcher_xy, truth.ufv_xy, truth.outcome, self.mission.reward.r,
-                        2.0 * truth.radius_km, out)
+        rules.rewards(truth.searcher_xy, truth.ufv_xy, truth.outcome, self.mission.reward.r, self._params.diameter, out)
         return out[0]

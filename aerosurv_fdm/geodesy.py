@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 WGS84_A = 6378137.0  # semi-major axis, m
@@ -71,14 +72,19 @@ def point_true_course(heading_rad: float, rot: float) -> float:
     return 0.0 if course >= 360.0 else course  # -1e-15 % 360 rounds to 360
 
 
+@numba.njit(cache=True)
+def wrap_pi(angle: ArrayLike) -> ArrayLike:
+    """Angle (a float or an array) wrapped into [-pi, pi); the one angle wrap of the project.
+
+    Why this formula: it returns an angle already in [-pi, pi) unchanged, bit for bit (the form
+    `(a + pi) % (2 pi) - pi` moves it by rounding). Compiled, so the kernels call it too.
+    """
+    return angle - 2.0 * math.pi * np.floor((angle + math.pi) / (2.0 * math.pi))
+
+
 def point_plane_heading(course_deg: float, rot: float) -> float:
     """One true course (deg) -> plane heading (rad, [-pi, pi)), given the north rotation at the point."""
-    return (math.pi / 2.0 - (math.radians(course_deg) + rot) + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def wrap_pi(angle: ArrayLike) -> ArrayLike:
-    """Angle wrapped into [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+    return wrap_pi(math.pi / 2.0 - (math.radians(course_deg) + rot))
 
 
 class LocalFrame:

@@ -20,9 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-G_MS2 = 9.80665
+from aerosurv_fdm.geodesy import wrap_pi
+from aerosurv_fdm.turns import K_TRACK, turn_radius_km, turn_rate
+
 K_ORBIT = 2.0  # inward bend per relative radius error (1: gentle spiral in; larger: tighter capture)
-K_TRACK = 2.5  # bank per rad of heading error of the course follower (the JSBSim autopilot's k_track)
 
 
 @dataclass(frozen=True)
@@ -41,12 +42,7 @@ class Orbit:
         gamma = math.atan2(dy, dx) if d > 0.0 else 0.0
         bend = math.atan(K_ORBIT * (d - self.radius_km) / self.radius_km)
         h = gamma - math.pi / 2.0 - bend if self.clockwise else gamma + math.pi / 2.0 + bend
-        return (h + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def turn_radius_km(speed_ms: float, bank_deg: float) -> float:
-    """Radius of a level turn at this speed and bank."""
-    return speed_ms**2 / (G_MS2 * math.tan(math.radians(bank_deg))) / 1000.0
+        return wrap_pi(h)
 
 
 def loiter(x: float, y: float, radius_m: float) -> Orbit:
@@ -77,11 +73,11 @@ def fly(
     xy = np.empty((m + 1, 2))
     xy[0] = x, y
     for k in range(1, m + 1):
-        err = (orbit.heading(x, y) - h + math.pi) % (2.0 * math.pi) - math.pi
+        err = wrap_pi(orbit.heading(x, y) - h)
         bank = max(-limit, min(limit, K_TRACK * err))
-        rate = G_MS2 * math.tan(bank) / speed_ms  # rad/s, + = left (counter-clockwise)
+        rate = turn_rate(speed_ms, bank)  # rad/s, + = left (counter-clockwise)
         h_mid = h + 0.5 * rate * dt
         x, y = x + step_km * math.cos(h_mid), y + step_km * math.sin(h_mid)
-        h = (h + rate * dt + math.pi) % (2.0 * math.pi) - math.pi
+        h = wrap_pi(h + rate * dt)
         xy[k] = x, y
     return t, xy, h

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from aerosurv_fdm import guidance
+from aerosurv_fdm.turns import turn_radius_km
 
 SPEED_MS = 300 / 3.6
 
@@ -41,7 +42,7 @@ def test_positive_radius_flies_clockwise(radius_m, sense):
 def test_circle_is_a_right_turn_at_a_third_of_the_roll_limit():
     heading = 0.7
     orbit = guidance.circle(5.0, 5.0, heading, SPEED_MS, 30.0)
-    r = guidance.turn_radius_km(SPEED_MS, 10.0)
+    r = turn_radius_km(SPEED_MS, 10.0)
     assert orbit.radius_km == pytest.approx(r) and orbit.clockwise
     assert math.hypot(5.0 - orbit.cx, 5.0 - orbit.cy) == pytest.approx(r)  # entered on the circle
     assert orbit.heading(5.0, 5.0) == pytest.approx(heading)  # along the present heading

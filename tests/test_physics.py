@@ -9,10 +9,11 @@ import pytest
 
 from aerosurv_fdm.policies.baselines import PursuitPolicy
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import physics, rules
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
+from aerosurv_fdm.world.params import physics_params
 
 FAR = np.array([[250.0, 0.0]])  # UFV far from every searcher
 PAPER = "detection: {rule: paper}"  # the paper's discrete detection rule
@@ -42,22 +43,22 @@ def test_ring_start_is_the_pinned_triangle(make_mission):
     (0.0, 210.0, 210.0), (10.0, 150.0, 150.0), (29.9, 30.6, 30.6), (30.0, 210.0, 30.0), (500.0, 210.0, 30.0),
 ])
 def test_attraction_both_branches_and_threshold(make_mission, dd, printed, continuous):
-    p = physics.pack(make_mission())
-    q = physics.pack(make_mission(overrides=("ufv.far_field=continuous",)))
-    assert physics.attraction(dd, p) == pytest.approx(printed)
-    assert physics.attraction(dd, q) == pytest.approx(continuous)
+    p = physics_params(make_mission())
+    q = physics_params(make_mission(overrides=("ufv.far_field=continuous",)))
+    assert rules.attraction(dd, p) == pytest.approx(printed)
+    assert rules.attraction(dd, q) == pytest.approx(continuous)
 
 
 @pytest.mark.parametrize("di, force", [(0.0, 60.0), (10.0, 57.0), (100.0, 30.0), (199.0, 0.3), (200.0, 0.0),
                                        (450.0, 0.0)])
 def test_repulsion_both_branches_and_threshold(make_mission, di, force):
-    assert physics.repulsion(di, physics.pack(make_mission())) == pytest.approx(force)
+    assert rules.repulsion(di, physics_params(make_mission())) == pytest.approx(force)
 
 
 def test_resultant_force_is_attraction_plus_repulsions(make_mission):
-    p = physics.pack(make_mission())
+    p = physics_params(make_mission())
     searchers = np.array([[0.0, 100.0], [0.0, -150.0], [400.0, 0.0]])  # 30 down, 15 up, out of range
-    fx, fy = physics.ufv_force(0.0, 0.0, 100.0, 0.0, searchers, p)
+    fx, fy = rules.ufv_force(0.0, 0.0, 100.0, 0.0, searchers, p)
     assert (fx, fy) == pytest.approx((210.0, -30.0 + 15.0))
 
 
@@ -161,7 +162,7 @@ def test_a_leg_onto_the_destination_ends_there(placed_world):
 
 def _arc_path(x, y, h, delta, p, tau):
     """Positions at step fractions tau of the arc turn model (roll-in, arc, straight), independent of physics.py."""
-    step, d, r = p[physics.SEARCHER_STEP], min(p[physics.TURN_DELAY], p[physics.SEARCHER_STEP]), p[physics.TURN_RADIUS]
+    step, d, r = p.searcher_step, min(p.turn_delay, p.searcher_step), p.turn_radius
     arc = min(r * abs(delta), step - d)
     side, turned = math.copysign(1.0, delta), math.copysign(arc / r, delta)
     s = np.asarray(tau) * step
@@ -174,10 +175,13 @@ def _arc_path(x, y, h, delta, p, tau):
 
 
 def _dense_closest(x, y, h, delta, p, u0, v, samples=10_000):
-    """Closest simultaneous distance over the step, the arc model sampled densely."""
+    """Closest simultaneous distance over the step, the arc model sampled densely, and the fraction of the step
+    at which it falls."""
     tau = np.linspace(0.0, 1.0, samples + 1)
     px, py = _arc_path(x, y, h, delta, p, tau)
-    return float(np.min(np.hypot(px - (u0[0] + v[0] * tau), py - (u0[1] + v[1] * tau))))
+    gap = np.hypot(px - (u0[0] + v[0] * tau), py - (u0[1] + v[1] * tau))
+    k = int(np.argmin(gap))
+    return float(gap[k]), float(tau[k])
 
 
 def test_at_a_detection_every_searcher_is_where_it_was_at_that_instant(placed_world):
@@ -199,10 +203,10 @@ def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):
     """Random arc legs against straight UFV legs: the kernel's closest approach (chords) agrees with 10^4
     samples per step of the exact arc to within 3 m (the chords stray <= 1 m from the arc)."""
     m = make_mission(f"{NO_REPULSION}\nsearchers: {{turn: arc}}")
-    p = physics.pack(m)
+    p = physics_params(m)
     gen = np.random.default_rng(11)
     deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))
-    checked = 0
+    on_arc = 0  # cases whose closest approach falls while the searcher is on its arc (the chords' own test)
     for _ in range(150):
         x, y, h = gen.uniform(-100, 100), gen.uniform(-100, 100), gen.uniform(-math.pi, math.pi)
         a = int(gen.choice([0, 1, 3, 4]))
@@ -211,10 +215,12 @@ def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):
         path = np.empty((4, 2))
         mid_xy = physics.move_searcher(x, y, h, deltas[a] * gen.uniform(0.2, 0.6), p, path)[:2]  # near the turn
         u0 = np.array(mid_xy) + gen.uniform(30, 70) * np.array([math.cos(uh + 1.3), math.sin(uh + 1.3)]) - 0.3 * v
-        closest = _dense_closest(x, y, h, deltas[a], p, u0, v)
+        closest, at = _dense_closest(x, y, h, deltas[a], p, u0, v)
+        d = min(p.turn_delay, p.searcher_step)
+        arc = min(p.turn_radius * abs(deltas[a]), p.searcher_step - d)
+        on_arc += d / p.searcher_step < at < (d + arc) / p.searcher_step
         for margin, seen in ((0.003, True), (-0.003, False)):
-            q = p.copy()
-            q[physics.DETECT] = closest + margin
+            q = p._replace(detect=closest + margin)
             sxy = np.array([[[x, y], [5000.0, 0.0], [-5000.0, 0.0]]])
             sh = np.array([[h, 0.0, 0.0]])
             uxy, uhs = u0[None].copy(), np.array([uh])
@@ -222,8 +228,7 @@ def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):
             t, outcome = np.zeros(1, np.int64), np.zeros(1, np.int8)
             physics.step(sxy, sh, np.array([[a, 2, 2]]), deltas, uxy, uhs, dest, t, outcome, q)
             assert (outcome[0] == Outcome.SUCCESS) == seen, (closest, margin)
-        checked += 1
-    assert checked == 150
+    assert on_arc >= 10, on_arc  # the arc is ~2 km of the 30 km step: 18 of these 150 cases meet it there
 
 
 def test_escape_needs_the_failure_switched_on(placed_world):
@@ -276,8 +281,8 @@ def test_failure_reward_uses_the_diameter_of_the_area_flown(make_mission):
 
 def test_arc_turn_endpoint_matches_geometry(make_mission):
     m = make_mission("searchers: {turn: arc, turn_delay_s: 0}")
-    p = physics.pack(m)
-    r = p[physics.TURN_RADIUS]
+    p = physics_params(m)
+    r = p.turn_radius
     assert r == pytest.approx(83.333**2 / (9.80665 * math.tan(math.radians(30))) / 1000, rel=1e-4)
     path = np.empty((4, 2))
     x, y, h = physics.move_searcher(0.0, 0.0, 0.0, math.pi / 2, p, path)

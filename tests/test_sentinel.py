@@ -7,20 +7,38 @@ import math
 import numpy as np
 import pytest
 
-from aerosurv_fdm.sentinel import Sentinel, state_size
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.geodesy import wrap_pi
+from aerosurv_fdm.learn.rbf import RbfGrid
+from aerosurv_fdm.sentinel import OWN_SIZE, UFV_BEARING, UFV_DISTANCE, UFV_HEADING, Sentinel, state_size
 
 
 @pytest.mark.parametrize("a, wrapped", [(math.pi, -math.pi), (-math.pi, -math.pi), (3 * math.pi, -math.pi),
                                         (math.pi - 1e-9, math.pi - 1e-9), (2 * math.pi, 0.0), (-0.5, -0.5),
                                         (7.0, 7.0 - 2 * math.pi)])
 def test_wrap_to_half_open_interval(a, wrapped):
-    assert physics.wrap(a) == pytest.approx(wrapped, abs=1e-12)
-    assert -math.pi <= physics.wrap(a) < math.pi
+    assert wrap_pi(a) == pytest.approx(wrapped, abs=1e-12)
+    assert -math.pi <= wrap_pi(a) < math.pi
 
 
 def test_state_sizes():
     assert state_size(1, 3) == 3 and state_size(2, 3) == 7 and state_size(2, 5) == 11
+
+
+@pytest.mark.parametrize("text", ["state: {condition: 1}", "state: {condition: 2}",
+                                  "state: {condition: 2}\nsearchers: {count: 4}"])
+def test_the_network_has_one_input_per_state_entry(make_mission, text):
+    m = make_mission(text)
+    assert RbfGrid.from_mission(m).inputs == Sentinel.for_mission(m).size
+
+
+def test_named_entries_are_the_ufv_geometry(placed_world):
+    tr = _truth(placed_world, searcher_xy=np.array([[[0.0, 0.0], [0.0, 300.0], [-120.0, 0.0]]]),
+                searcher_heading=np.array([[0.0, 0.0, 0.0]]), ufv_xy=np.array([[0.0, 60.0]]),
+                ufv_heading=np.array([math.pi]))
+    s = Sentinel(2, 3, 600.0).observe(tr)[0, 0]
+    assert s[UFV_DISTANCE] == pytest.approx(0.1) and s[UFV_BEARING] == pytest.approx(0.75)  # 60 km, to the left
+    assert s[UFV_HEADING] == pytest.approx(0.0)  # opposite heading: -pi maps to 0
+    assert s[OWN_SIZE] == pytest.approx(0.5)  # searcher 1, 300 km away
 
 
 def _truth(placed_world, **kw):

@@ -40,6 +40,7 @@ from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
+from aerosurv_fdm.world.params import physics_params
 
 OUTCOMES = [o for o in Outcome if o != Outcome.RUNNING]
 Z95 = 1.959964
@@ -104,7 +105,7 @@ def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str) -
     """|JSBSim end - kinematic end| (km) per action; the kinematic searcher re-anchored at each decision."""
     move = physics.move_searcher  # the kinematic world's own searcher move (instant or arc)
     m = mission_mod.loads(mission_mod.dumps(mission), overrides=(f"searchers.turn={turn}",))
-    p = physics.pack(m)
+    p = physics_params(m)
     deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))
     path = np.empty((4, 2))
     out: dict[float, list[float]] = {float(d): [] for d in m.actions.deltas_deg}

@@ -16,7 +16,8 @@ from aerosurv_fdm.learn.boltzmann import select
 from aerosurv_fdm.learn.psev import update_episode
 from aerosurv_fdm.learn.rbf import action_weights, cell_index, neighbours
 from aerosurv_fdm.sentinel import observe_into
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import physics, rules
+from aerosurv_fdm.world.params import PhysicsParams
 
 
 @nb.njit(cache=True)
@@ -30,7 +31,7 @@ def _grown(buf: np.ndarray, need: int) -> np.ndarray:
 def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
                 sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray, dest: np.ndarray, t: np.ndarray,
                 outcome: np.ndarray,
-                deltas: np.ndarray, params: np.ndarray, scale: float, reward_r: float, diameter: float,
+                deltas: np.ndarray, params: PhysicsParams, scale: float, reward_r: float, diameter: float,
                 temps: np.ndarray, uniforms: np.ndarray, k_inputs: int, centres: int, r_cut: float, sigma: float,
                 box: int, eta: float, gamma: float,
                 idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
@@ -41,7 +42,7 @@ def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
     Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
 
-    uniforms (B, t_cap, n): one number per decision, t_cap at least `physics.step_limit`;
+    uniforms (B, t_cap, n): one number per decision, t_cap at least `rules.step_limit`;
     temps (B,): Boltzmann temperature per episode. w, e_sum, e_cnt: the Tables arrays; world arrays as
     physics.step; idx_a..diffs as RbfGrid.scratch; log_s (L, k) float64, log_a (L,) int64, log_step (L,).
     """
@@ -87,7 +88,7 @@ def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
             physics.step(sxy[e:e + 1], sh[e:e + 1], act, deltas, uxy[e:e + 1], uh[e:e + 1],
                          dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], params)
             tau += 1
-        physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
+        rules.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
         update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
                        gamma, eta, steps)
         if logged + tau * n > log_a.shape[0]:

@@ -154,7 +154,7 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
             device: torch.device) -> Batch:
     """Fly every episode to its end with the current actor (float32), recording what PPO needs."""
     cfg, sentinel = mission.mappo, Sentinel.for_mission(mission)
-    scale, t_max, diameter = mission.state.distance_scale_km, float(mission.failures.t_max), 2.0 * world.radius_km
+    scale, t_max, diameter = mission.state.distance_scale_km, float(mission.failures.t_max), world.params.diameter
     truth = world.reset(episodes)
     b, n = truth.searcher_heading.shape
     phi = potential(truth, cfg.shaping, cfg.shaping_coef, diameter)

@@ -20,6 +20,7 @@ import numpy as np
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.sentinel import state_size
 
 ETA_SAMPLES = 4001  # uniform random states for the automatic learning rate (odd: a true median)
 ETA_SEED = 20240601  # fixed so eta depends on the grid only, never on the run seed
@@ -42,7 +43,7 @@ class RbfGrid:
     @classmethod
     def from_mission(cls, mission: Mission) -> RbfGrid:
         n = mission.searchers.count
-        inputs = 3 if mission.state.condition == 1 else 3 + 2 * (n - 1)
+        inputs = state_size(mission.state.condition, n)
         lr = mission.learner
         return cls(inputs, lr.centres_per_input, lr.sigma, lr.eps, len(mission.actions.deltas_deg))
 

@@ -28,7 +28,7 @@ from aerosurv_fdm.learn.psev import Tables
 from aerosurv_fdm.learn.rbf import RbfGrid, learning_rate
 from aerosurv_fdm.learn.report import plot_curve, write_metrics
 from aerosurv_fdm.mission import Mission
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import rules
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
@@ -172,7 +172,7 @@ class Trainer:
             world = worlds[chunk.radius_km]
             n = chunk.stop - chunk.start
             truth = world.reset(draw_episodes(gen_ep, n))
-            uniforms = gen_pol.random((n, physics.step_limit(world.params), self.mission.searchers.count))
+            uniforms = gen_pol.random((n, rules.step_limit(world.params), self.mission.searchers.count))
             temps = temperatures(lr, chunk.start, n, total)
             if chunk.new_stage:
                 tables.reset_expected()
@@ -181,7 +181,7 @@ class Trainer:
                 log_s, log_a, log_step, logged = train_chunk(tables.w, tables.e_sum, tables.e_cnt,
                             truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
                             truth.dest_xy, truth.t, truth.outcome, world.deltas, world.params,
-                            self.mission.state.distance_scale_km, self.mission.reward.r, 2.0 * world.radius_km,
+                            self.mission.state.distance_scale_km, self.mission.reward.r, world.params.diameter,
                             temps, uniforms, grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box,
                             self.eta, lr.gamma, *scratch, *log_buffers)
             tables.record(log_s[:logged], log_a[:logged], log_step[:logged])

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from aerosurv_fdm.fields import param
+from aerosurv_fdm.turns import lateral_accel_ms2
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 
 @dataclass(frozen=True)
@@ -26,12 +31,6 @@ class MavlinkConfig:
     ufv_icao: int = param(0x00C0DE, lo=0x004000, hi=0x9FFFFF, doc="24-bit ICAO address of the UFV report")
     ufv_alt_m: float = param(300.0, lo=0.0, hi=20000.0, doc="altitude reported for the UFV")
     sentinel_alt_m: float = param(8000.0, lo=0.0, hi=20000.0, doc="altitude of the sentinel's orbit")
-    turn_accel_ms2: float = param(
-        5.66,
-        lo=0.05,
-        hi=20.0,
-        doc="GUIDED_CHANGE_HEADING param3 (ArduPlane: centripetal accel; 5.66 = 30 deg bank)",
-    )
     loiter_radius_m: float = param(
         2500.0,
         lo=-32767.0,
@@ -46,3 +45,9 @@ class MavlinkConfig:
     connect_timeout_s: float = param(
         30.0, lo=0.5, hi=3600.0, doc="fleet and pilot: wall time they wait for each other before giving up"
     )
+
+
+def turn_accel_ms2(mission: Mission) -> float:
+    """GUIDED_CHANGE_HEADING param3 the pilot sends (ArduPlane: the turn's most centripetal acceleration):
+    a level turn at the mission's bank limit, jsbsim.bank_limit_deg (30 deg: 5.66 m/s^2)."""
+    return lateral_accel_ms2(mission.jsbsim.bank_limit_deg)

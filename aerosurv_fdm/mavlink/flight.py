@@ -105,7 +105,7 @@ class StepFlight:
     def steer_delta(self, i: int, delta_rad: float) -> None:
         self.orbits[i] = None
         heading = float(self.truth.searcher_heading[0, i]) + delta_rad
-        self._target[i] = (heading + math.pi) % (2.0 * math.pi) - math.pi  # wrap_pi of one value, without numpy
+        self._target[i] = wrap_pi(heading)
 
     def steer_course(self, i: int, course_deg: float) -> None:
         self.orbits[i] = None

@@ -15,8 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from aerosurv_fdm.guidance import turn_radius_km
 from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.turns import turn_radius_km
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission

@@ -87,8 +87,11 @@ class Pilot:
         transport: link.Transport,
         seed: int,
         key: bytes | None = None,
+        *,
+        turn_accel_ms2: float,
     ) -> None:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
+        self.turn_accel_ms2 = turn_accel_ms2  # GUIDED_CHANGE_HEADING param3 (`config.turn_accel_ms2`)
         self.deltas_deg = [float(d) for d in deltas_deg]
         self.dt_ms = int(round(dt_s * 1000))
         self._wrap_ms = telemetry.boot_wrap_ms(dt_s)
@@ -305,7 +308,7 @@ class Pilot:
                 continue
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
-            self._guide(sysid, (0.0, course, self.cfg.turn_accel_ms2))
+            self._guide(sysid, (0.0, course, self.turn_accel_ms2))
 
     def _after(self, time_ms: int, than_ms: int) -> bool:
         """True if fleet time `time_ms` is later than `than_ms` (-1: nothing yet), across time_boot_ms's wrap."""

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink.config import turn_accel_ms2
 from aerosurv_fdm.mavlink.fleet import Fleet
 from aerosurv_fdm.mavlink.flight import Flight, make_flight
 from aerosurv_fdm.mavlink.pilot import Pilot
@@ -63,6 +64,7 @@ def make_pilot(
         transport,
         seed,
         key,
+        turn_accel_ms2=turn_accel_ms2(mission),
     )
 
 

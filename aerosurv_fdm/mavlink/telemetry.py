@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.mavlink import link, modes
 
 FLIGHT_SW_VERSION = 0x04050000  # reported as ArduPlane 4.5 (the command semantics followed)
@@ -142,7 +143,7 @@ def attitude(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
         time_boot_ms=time_ms % 2**32,
         roll=st.roll_rad,
         pitch=st.pitch_rad,
-        yaw=math.atan2(math.sin(course), math.cos(course)),
+        yaw=wrap_pi(course),
         rollspeed=0.0,
         pitchspeed=0.0,
         yawspeed=0.0,

@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
+from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.physics import wrap
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -23,7 +23,7 @@ def _closest(bearing: np.ndarray, deltas: np.ndarray, out: np.ndarray) -> None:
     for k in range(bearing.size):
         best, best_err = 0, 10.0
         for a in range(deltas.size):
-            err = abs(wrap(bearing[k] - deltas[a]))
+            err = abs(wrap_pi(bearing[k] - deltas[a]))
             if err < best_err:
                 best, best_err = a, err
         out[k] = best

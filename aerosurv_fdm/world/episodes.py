@@ -11,12 +11,13 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
+from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
-STREAMS = ("episodes", "policy", "jsbsim", "spare")
+STREAMS = ("episodes", "policy")  # a stream's index is part of its seed: append, never reorder
 
 
 def rng(seed: int, stream: str) -> np.random.Generator:
@@ -79,7 +80,7 @@ def searcher_start(mission: Mission) -> tuple[np.ndarray, np.ndarray]:
     else:
         outward = np.arctan2(xy[:, 1], xy[:, 0])
         heading = outward if s.start_heading == "outward" else outward + np.pi
-    return xy, (heading + np.pi) % (2 * np.pi) - np.pi
+    return xy, wrap_pi(heading)
 
 
 def initial_truth(episodes: Episodes, start_xy: np.ndarray, start_heading: np.ndarray, radius_km: float) -> Truth:

@@ -6,9 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import physics, rules
 from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
+from aerosurv_fdm.world.params import physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -23,8 +24,8 @@ class KinematicWorld:
 
     def __init__(self, mission: Mission, radius_km: float | None = None) -> None:
         self.mission = mission
-        self.params = physics.pack(mission, radius_km)
-        self.radius_km = float(self.params[physics.RADIUS])
+        self.params = physics_params(mission, radius_km)
+        self.radius_km = self.params.radius
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         self.start_xy, self.start_heading = searcher_start(mission)
         self.truth: Truth | None = None
@@ -63,6 +64,5 @@ class KinematicWorld:
         """Eq. 1 for every searcher of every episode (meaningful once an episode ended)."""
         tr = self.truth
         out = np.empty(tr.searcher_heading.shape)
-        physics.rewards(tr.searcher_xy, tr.ufv_xy, tr.outcome, self.mission.reward.r,
-                        2.0 * self.radius_km, out)
+        rules.rewards(tr.searcher_xy, tr.ufv_xy, tr.outcome, self.mission.reward.r, self.params.diameter, out)
         return out

@@ -2,7 +2,7 @@
 
 Why: the policy's actions are heading changes; the aircraft needs a pilot that turns them into
 surface deflections without overshoot and without losing height. Cascaded P/PI loops, run from
-Python at their own rate (default 20 Hz) on cached property nodes:
+Python at their own rate (jsbsim.autopilot_hz, default 10 Hz) on cached property nodes:
 
     track:    e = wrap(course_cmd - ground track); bank target = clip(k_track * e, +-bank limit);
               the bank command moves toward it at <= bank slew rate (both mission fields) and at
@@ -25,6 +25,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from aerosurv_fdm.geodesy import wrap_pi
+from aerosurv_fdm.turns import K_TRACK
 from aerosurv_fdm.world.jsbsim.fdm import FT, SearcherFdm
 
 
@@ -32,7 +34,7 @@ from aerosurv_fdm.world.jsbsim.fdm import FT, SearcherFdm
 class Gains:
     """Loop gains (SI units, rad); the same values fly the OV10 and the T-6 (aircraft/README.md)."""
 
-    k_track: float = 2.5  # bank target per rad of track error
+    k_track: float = K_TRACK  # bank target per rad of track error
     bank_shape: float = 0.8  # 1/s: the bank command's exponential finish onto its target
     kp_roll: float = 3.0
     ki_roll: float = 0.05
@@ -83,8 +85,7 @@ class Autopilot:
     def update(self) -> None:
         """One control cycle: read the state, write aileron, rudder, elevator and throttle."""
         p, g, dt, trim = self.fdm.props, self.g, self.dt, self.fdm.trim
-        err = self.course - p.track.get_double_value()
-        err = err - 2.0 * math.pi * math.floor((err + math.pi) / (2.0 * math.pi))
+        err = wrap_pi(self.course - p.track.get_double_value())
         target = _clip(g.k_track * err, self.bank_limit)
         gap = target - self.bank_cmd
         move = _clip(gap, min(self.bank_step, g.bank_shape * abs(gap) * dt))

@@ -52,6 +52,7 @@ from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
+from aerosurv_fdm.world.params import physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -75,8 +76,8 @@ class JsbsimWorld:
     def __init__(self, mission: Mission, radius_km: float | None = None) -> None:
         cfg = mission.jsbsim
         self.mission, self.cfg = mission, cfg
-        self.params = physics.pack(mission, radius_km)
-        self.radius_km = float(self.params[physics.RADIUS])
+        self.params = physics_params(mission, radius_km)
+        self.radius_km = self.params.radius
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         self.start_xy, self.start_heading = searcher_start(mission)
         self.frame = LocalFrame(cfg.ref_lat_deg, cfg.ref_lon_deg)
