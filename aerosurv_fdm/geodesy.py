@@ -139,25 +139,8 @@ class LocalFrame:
     # One point in plain floats: the same formulas as above, for callers that convert a handful of points
     # per step (the MAVLink fleet and pilot), where numpy's per-call cost is 10-20x the arithmetic.
 
-    def point_to_plane(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
-        """`to_plane` of one point."""
-        x, y, _ = self.point_plane_rotation(lat_deg, lon_deg)
-        return x, y
-
-    def point_to_geodetic(self, x_km: float, y_km: float) -> tuple[float, float]:
-        """`to_geodetic` of one point."""
-        lat, lon, _ = self.point_geodetic_rotation(x_km, y_km)
-        return lat, lon
-
-    def point_north_rotation(self, lat_deg: float, lon_deg: float) -> float:
-        """`north_rotation` at one point."""
-        _, (ex, ey, ez), (nx, ny, nz), _ = self._basis
-        lat, lon = math.radians(lat_deg), math.radians(lon_deg)
-        tx, ty, tz = -math.sin(lat) * math.cos(lon), -math.sin(lat) * math.sin(lon), math.cos(lat)
-        return math.atan2(tx * ex + ty * ey + tz * ez, tx * nx + ty * ny + tz * nz)
-
     def point_plane_rotation(self, lat_deg: float, lon_deg: float) -> tuple[float, float, float]:
-        """(x km, y km, north rotation rad) of one point: `point_to_plane` and `point_north_rotation` in one."""
+        """(x km, y km, north rotation rad) of one point: `to_plane` and `north_rotation` for one point."""
         (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), _ = self._basis
         lat, lon = math.radians(lat_deg), math.radians(lon_deg)
         s_lat, c_lat, s_lon, c_lon = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
@@ -171,7 +154,7 @@ class LocalFrame:
         )
 
     def point_geodetic_rotation(self, x_km: float, y_km: float) -> tuple[float, float, float]:
-        """(lat deg, lon deg, north rotation rad) of one plane point: `point_to_geodetic` and the rotation there."""
+        """(lat deg, lon deg, north rotation rad) of one plane point: `to_geodetic` and the rotation there."""
         (ox, oy, oz), (ex, ey, ez), (nx, ny, nz), (ux, uy, uz) = self._basis
         xm, ym = x_km * 1000.0, y_km * 1000.0
         px, py, pz = ox + xm * ex + ym * nx, oy + xm * ey + ym * ny, oz + xm * ez + ym * nz

@@ -97,8 +97,5 @@ def test_one_point_methods_agree_with_the_array_methods() -> None:
     px, py = frame.to_plane(lat, lon)
     rot = frame.north_rotation(lat, lon)
     for k in range(200):
-        assert frame.point_to_geodetic(x[k], y[k]) == pytest.approx((lat[k], lon[k]), abs=1e-11)
-        assert frame.point_to_plane(lat[k], lon[k]) == pytest.approx((px[k], py[k]), abs=1e-9)
-        assert frame.point_north_rotation(lat[k], lon[k]) == pytest.approx(rot[k], abs=1e-12)
         assert frame.point_geodetic_rotation(x[k], y[k]) == pytest.approx((lat[k], lon[k], rot[k]), abs=1e-11)
         assert frame.point_plane_rotation(lat[k], lon[k]) == pytest.approx((px[k], py[k], rot[k]), abs=1e-9)

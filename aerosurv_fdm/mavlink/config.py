@@ -31,6 +31,12 @@ class MavlinkConfig:
     ufv_icao: int = param(0x00C0DE, lo=0x004000, hi=0x9FFFFF, doc="24-bit ICAO address of the UFV report")
     ufv_alt_m: float = param(300.0, lo=0.0, hi=20000.0, doc="altitude reported for the UFV")
     sentinel_alt_m: float = param(8000.0, lo=0.0, hi=20000.0, doc="altitude of the sentinel's orbit")
+    turn_accel_ms2: float = param(
+        0.0,
+        lo=0.0,
+        hi=20.0,
+        doc="GUIDED_CHANGE_HEADING param3 (ArduPlane: centripetal accel); 0 = g tan(jsbsim.bank_limit_deg)",
+    )
     loiter_radius_m: float = param(
         2500.0,
         lo=-32767.0,
@@ -49,5 +55,6 @@ class MavlinkConfig:
 
 def turn_accel_ms2(mission: Mission) -> float:
     """GUIDED_CHANGE_HEADING param3 the pilot sends (ArduPlane: the turn's most centripetal acceleration):
-    a level turn at the mission's bank limit, jsbsim.bank_limit_deg (30 deg: 5.66 m/s^2)."""
-    return lateral_accel_ms2(mission.jsbsim.bank_limit_deg)
+    `mavlink.turn_accel_ms2` if set (runs written before it followed the bank limit hold 5.66), else a
+    level turn at the mission's bank limit, jsbsim.bank_limit_deg (30 deg: 5.66 m/s^2)."""
+    return mission.mavlink.turn_accel_ms2 or lateral_accel_ms2(mission.jsbsim.bank_limit_deg)
