@@ -178,7 +178,8 @@ def failure(arrived: bool, nx: float, ny: float, t: int, p: PhysicsParams) -> in
 @numba.njit(cache=True)
 def rewards(sxy: np.ndarray, uxy: np.ndarray, outcome: np.ndarray, r: float, diameter: float,
             out: np.ndarray) -> None:
-    """Eq. 1 per searcher: r on success, else -(final distance / D) * r."""
+    """Eq. 1 per searcher: r on success, else -(final distance / diameter) * r; pass
+    `PhysicsParams.diameter`, the diameter of the area flown."""
     for b in range(sxy.shape[0]):
         for i in range(sxy.shape[1]):
             if outcome[b] == SUCCESS:
