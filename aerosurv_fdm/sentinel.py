@@ -75,7 +75,7 @@ def _observe_one(sxy: np.ndarray, sh: np.ndarray, ux: float, uy: float, uh: floa
 @numba.njit(cache=True)
 def observe_into(sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
                  scale: float, out: np.ndarray) -> None:
-    """Fill out (B, n, k) with every searcher's state; k = 3 gives condition 1."""
+    """Fill out (B, n, k) with every searcher's state; k = OWN_SIZE gives condition 1 (`state_size`)."""
     for b in range(sxy.shape[0]):
         _observe_one(sxy[b], sh[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
 
