@@ -1,4 +1,4 @@
-"""The fast codec in link.py gives exactly pymavlink's frames and messages, good input and bad."""
+"""The fast codec in codec.py and parser.py gives exactly pymavlink's frames and messages, good input and bad."""
 
 from __future__ import annotations
 

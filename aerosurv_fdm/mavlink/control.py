@@ -18,7 +18,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from aerosurv_fdm.mavlink import link, modes
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink import modes
 
 ENTRY = {  # the guidance a mode starts with
     modes.AUTO: "none",
@@ -50,10 +51,10 @@ class Verdict(NamedTuple):
 
     @property
     def accepted(self) -> bool:
-        return self.result == link.RESULT_ACCEPTED
+        return self.result == mav.RESULT_ACCEPTED
 
 
-ACCEPTED = Verdict(link.RESULT_ACCEPTED)
+ACCEPTED = Verdict(mav.RESULT_ACCEPTED)
 
 
 class Control:
@@ -68,9 +69,9 @@ class Control:
 
     def _refuse_first(self, src: int) -> Verdict | None:
         if not self.guidable:
-            return Verdict(link.RESULT_FAILED, "the sentinel is not commandable: it orbits the area centre")
+            return Verdict(mav.RESULT_FAILED, "the sentinel is not commandable: it orbits the area centre")
         if src == self.pilot and self.held_by is not None:
-            return Verdict(link.RESULT_TEMPORARILY_REJECTED, f"held by operator {self.held_by}")
+            return Verdict(mav.RESULT_TEMPORARILY_REJECTED, f"held by operator {self.held_by}")
         return None
 
     def set_mode(self, mode: float, src: int) -> Verdict:
@@ -78,10 +79,10 @@ class Control:
         if refusal := self._refuse_first(src):
             return refusal
         if not math.isfinite(mode) or mode != int(mode) or int(mode) not in modes.NAMES:
-            return Verdict(link.RESULT_DENIED, f"no ArduPlane mode {mode:g}")
+            return Verdict(mav.RESULT_DENIED, f"no ArduPlane mode {mode:g}")
         m = int(mode)
         if m not in modes.SUPPORTED:
-            return Verdict(link.RESULT_FAILED, f"{modes.name(m)} refused: {modes.REFUSED[m]}")
+            return Verdict(mav.RESULT_FAILED, f"{modes.name(m)} refused: {modes.REFUSED[m]}")
         if m != self.mode:
             self.mode = m
             self.guidance = Guidance(ENTRY[m], serial=self.guidance.serial + 1)
@@ -95,7 +96,7 @@ class Control:
             return refusal
         if self.mode != modes.GUIDED:
             if not switch_mode:
-                return Verdict(link.RESULT_FAILED, f"guidance needs GUIDED, the mode is {modes.name(self.mode)}")
+                return Verdict(mav.RESULT_FAILED, f"guidance needs GUIDED, the mode is {modes.name(self.mode)}")
             self.mode = modes.GUIDED
         g = guidance
         self.guidance = Guidance(g.kind, g.course_deg, g.point, g.radius_m, self.guidance.serial + 1)

@@ -30,13 +30,17 @@ import numpy as np
 
 from aerosurv_fdm import guidance
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.mavlink import link, modes, params, telemetry
+from aerosurv_fdm.mavlink import modes, params, telemetry
+from aerosurv_fdm.mavlink.codec import Codec
+from aerosurv_fdm.mavlink.constants import Message
 from aerosurv_fdm.mavlink.control import Guidance
 from aerosurv_fdm.mavlink.flight import Flight
 from aerosurv_fdm.mavlink.mission_items import MissionLists
+from aerosurv_fdm.mavlink.parser import Parser, count, frame_bytes
 from aerosurv_fdm.mavlink.streams import Streams, default_rates
 from aerosurv_fdm.mavlink.telemetry import AircraftState, TargetReport
 from aerosurv_fdm.mavlink.tlog import TlogWriter
+from aerosurv_fdm.mavlink.transport import MemoryLink, Transport, UdpLink
 from aerosurv_fdm.mavlink.vehicle import VehicleEndpoint
 from aerosurv_fdm.world.base import Episodes, Outcome
 
@@ -58,8 +62,8 @@ class Port:
     """One link of the fleet: its own parser (signing streams, error counters) and telemetry schedule."""
 
     name: str
-    transport: link.Transport
-    parser: link.Parser
+    transport: Transport
+    parser: Parser
     streams: Streams
     heard: set[tuple[int, int]] = field(default_factory=set)
 
@@ -86,7 +90,7 @@ class Fleet:
 
         def endpoint(sysid: int, link_id: int, home: tuple[float, float], table: params.Table, alt_m: float,
                      guidable: bool) -> VehicleEndpoint:
-            return VehicleEndpoint(link.Codec(sysid, 1, key, link_id=link_id), guidable,
+            return VehicleEndpoint(Codec(sysid, 1, key, link_id=link_id), guidable,
                                    AircraftState(*home, 0.0, 0.0, 0.0), table,
                                    MissionLists(home, centre, area_m, alt_m), cfg.pilot_sysid)
 
@@ -108,13 +112,13 @@ class Fleet:
         self._expected: tuple[Port, int, str] | None = None
         self.on_decision: Callable[[Flight], None] | None = None  # at every decision point, and at the end
 
-    def add_link(self, name: str, transport: link.Transport) -> Port:
+    def add_link(self, name: str, transport: Transport) -> Port:
         rates = default_rates(self.cfg)
         reporters = set(self.vehicles) if self.cfg.adsb_from == "all" else {self.sentinel.sysid}
         defaults = {
             s: {k: hz for k, hz in rates.items() if k != "ADSB_VEHICLE" or s in reporters} for s in self.vehicles
         }
-        port = Port(name, transport, link.Parser(self.key), Streams(defaults, self.clock()))
+        port = Port(name, transport, Parser(self.key), Streams(defaults, self.clock()))
         self.ports.append(port)
         return port
 
@@ -219,9 +223,9 @@ class Fleet:
 
     def service(self, timeout: float = 0.0) -> None:
         """Receive and answer everything waiting on every link (waiting at most `timeout` s)."""
-        if timeout > 0 and not any(isinstance(p.transport, link.MemoryLink) and p.transport.waiting()
+        if timeout > 0 and not any(isinstance(p.transport, MemoryLink) and p.transport.waiting()
                                    for p in self.ports):
-            fds = [p.transport for p in self.ports if isinstance(p.transport, link.UdpLink)]
+            fds = [p.transport for p in self.ports if isinstance(p.transport, UdpLink)]
             if fds:
                 select.select(fds, [], [], timeout)
             else:
@@ -235,18 +239,18 @@ class Fleet:
                 news: list[bytes] = []
                 for msg in messages:
                     if self.tlog is not None:
-                        self.tlog.write(link.frame_bytes(msg))
+                        self.tlog.write(frame_bytes(msg))
                     try:
                         self._dispatch(port, msg, replies, news)
                     except Exception:  # noqa: BLE001 - one bad message must never stop the fleet
-                        link.count(self.stats, "handler_exception")
+                        count(self.stats, "handler_exception")
                         log.exception(
                             "fleet: message %s from %s crashed its handler", msg.get_type(), port.name
                         )
                 self._send(replies, [port])  # the answers to one datagram in one datagram
                 self._send(news)
 
-    def _dispatch(self, port: Port, msg: link.Message, replies: list[bytes], news: list[bytes]) -> None:
+    def _dispatch(self, port: Port, msg: Message, replies: list[bytes], news: list[bytes]) -> None:
         """Route one message to its vehicle: its answers into `replies` (this link), news for every link."""
         target = getattr(msg, "target_system", None)
         if target is None and msg.get_type() == "HEARTBEAT":
@@ -254,7 +258,7 @@ class Fleet:
             return
         vehicle = self.vehicles.get(target)
         if vehicle is None or not vehicle.for_me(msg):
-            link.count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
+            count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
         reply = vehicle.handle(msg, self.clock(), port.streams)
         replies += reply.frames

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import struct
 
-from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.link import Message
+from aerosurv_fdm.mavlink.codec import Codec
+from aerosurv_fdm.mavlink.constants import Message
 
 _HEADER = struct.Struct("<HBBBBBBI")  # seq, session, opcode, size, req_opcode, burst_complete, padding, offset
 OP_NAK = 129
@@ -18,7 +18,7 @@ ERR_UNKNOWN_COMMAND = 7
 PAYLOAD_LEN = 251
 
 
-def nak(codec: link.Codec, msg: Message) -> bytes:
+def nak(codec: Codec, msg: Message) -> bytes:
     """The NAK for one FILE_TRANSFER_PROTOCOL request (seq + 1, same session, the request's opcode)."""
     request = bytes(msg.payload[:12]).ljust(12, b"\0")
     seq, session, opcode = _HEADER.unpack(request)[:3]

@@ -12,11 +12,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from aerosurv_fdm.mavlink import link
-from aerosurv_fdm.mavlink.link import Message
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink.codec import Codec
+from aerosurv_fdm.mavlink.constants import Message
 
 UPLOAD_REFUSED = "mission upload refused: in AUTO the policy flies, there is no route to load"
-TYPE_NAMES = {link.MISSION_TYPE_MISSION: "mission", link.MISSION_TYPE_FENCE: "fence", link.MISSION_TYPE_RALLY: "rally"}
+TYPE_NAMES = {mav.MISSION_TYPE_MISSION: "mission", mav.MISSION_TYPE_FENCE: "fence", mav.MISSION_TYPE_RALLY: "rally"}
 
 
 @dataclass(frozen=True)
@@ -47,16 +48,16 @@ class MissionLists:
         self, home: tuple[float, float], centre: tuple[float, float], area_radius_m: float, cruise_alt_m: float
     ) -> None:
         self.lists = {
-            link.MISSION_TYPE_MISSION: [Item(link.CMD_NAV_WAYPOINT, link.FRAME_GLOBAL, *home, 0.0)],
-            link.MISSION_TYPE_FENCE: [
-                Item(link.CMD_NAV_FENCE_CIRCLE_INCLUSION, link.FRAME_GLOBAL, *centre, 0.0, param1=area_radius_m)
+            mav.MISSION_TYPE_MISSION: [Item(mav.CMD_NAV_WAYPOINT, mav.FRAME_GLOBAL, *home, 0.0)],
+            mav.MISSION_TYPE_FENCE: [
+                Item(mav.CMD_NAV_FENCE_CIRCLE_INCLUSION, mav.FRAME_GLOBAL, *centre, 0.0, param1=area_radius_m)
             ],
-            link.MISSION_TYPE_RALLY: [
-                Item(link.CMD_NAV_RALLY_POINT, link.FRAME_GLOBAL_RELATIVE_ALT, *home, cruise_alt_m)
+            mav.MISSION_TYPE_RALLY: [
+                Item(mav.CMD_NAV_RALLY_POINT, mav.FRAME_GLOBAL_RELATIVE_ALT, *home, cruise_alt_m)
             ],
         }
 
-    def handle(self, codec: link.Codec, msg: Message) -> Answer:
+    def handle(self, codec: Codec, msg: Message) -> Answer:
         kind = msg.get_type()
         mission_type = getattr(msg, "mission_type", 0)
         to = dict(target_system=msg.get_srcSystem(), target_component=msg.get_srcComponent())
@@ -64,26 +65,26 @@ class MissionLists:
             return Answer([])
         items = self.lists.get(mission_type)
         if kind in ("MISSION_COUNT", "MISSION_ITEM", "MISSION_ITEM_INT", "MISSION_CLEAR_ALL"):
-            ack = _ack(codec, to, link.MISSION_UNSUPPORTED, mission_type)
+            ack = _ack(codec, to, mav.MISSION_UNSUPPORTED, mission_type)
             return Answer([ack], "mission_upload_refused", UPLOAD_REFUSED)
         if items is None:
-            ack = _ack(codec, to, link.MISSION_UNSUPPORTED, mission_type)
+            ack = _ack(codec, to, mav.MISSION_UNSUPPORTED, mission_type)
             return Answer([ack], "mission_bad_type", f"no mission type {mission_type} (0 mission, 1 fence, 2 rally)")
         if kind == "MISSION_REQUEST_LIST":
             return Answer([codec.encode("MISSION_COUNT", **to, count=len(items), mission_type=mission_type)])
         if kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
             if not 0 <= msg.seq < len(items):
-                ack = _ack(codec, to, link.MISSION_INVALID_SEQUENCE, mission_type)
+                ack = _ack(codec, to, mav.MISSION_INVALID_SEQUENCE, mission_type)
                 return Answer([ack], "mission_bad_seq", f"{TYPE_NAMES[mission_type]} has no item {msg.seq}")
             return Answer([_item(codec, to, items[msg.seq], msg.seq, mission_type, kind == "MISSION_REQUEST_INT")])
         return Answer([], "ignored", kind)
 
 
-def _ack(codec: link.Codec, to: dict[str, int], result: int, mission_type: int) -> bytes:
+def _ack(codec: Codec, to: dict[str, int], result: int, mission_type: int) -> bytes:
     return codec.encode("MISSION_ACK", **to, type=result, mission_type=mission_type if 0 <= mission_type < 256 else 0)
 
 
-def _item(codec: link.Codec, to: dict[str, int], item: Item, seq: int, mission_type: int, as_int: bool) -> bytes:
+def _item(codec: Codec, to: dict[str, int], item: Item, seq: int, mission_type: int, as_int: bool) -> bytes:
     fields = dict(
         **to,
         seq=seq,

@@ -16,12 +16,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from aerosurv_fdm.guidance import turn_radius_km
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink.codec import Codec
+from aerosurv_fdm.mavlink.constants import Message
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
-REAL32, INT16 = link.PARAM_TYPE_REAL32, link.PARAM_TYPE_INT16
+REAL32, INT16 = mav.PARAM_TYPE_REAL32, mav.PARAM_TYPE_INT16
 LIST_INTERVAL_S = 0.2  # a repeated PARAM_REQUEST_LIST from the same requester within this is a flood
 
 
@@ -123,13 +125,13 @@ def _common(mission: Mission, sysid: int) -> list[Spec]:
     ]
 
 
-def param_id(msg: link.Message) -> str:
+def param_id(msg: Message) -> str:
     """A PARAM_* message's param_id as text (pymavlink gives str or bytes depending on the field)."""
     raw = msg.param_id
     return (raw.decode("ascii", errors="replace") if isinstance(raw, bytes) else str(raw)).split("\0", 1)[0]
 
 
-def value_frame(codec: link.Codec, table: Table, name: str) -> bytes:
+def value_frame(codec: Codec, table: Table, name: str) -> bytes:
     """PARAM_VALUE of one parameter, with its index and the table's count."""
     i = table.index[name]
     return codec.encode(

@@ -26,9 +26,14 @@ import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading
-from aerosurv_fdm.mavlink import link, modes, telemetry
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink import modes, telemetry
+from aerosurv_fdm.mavlink.codec import Codec, layout
 from aerosurv_fdm.mavlink.config import MavlinkConfig
+from aerosurv_fdm.mavlink.constants import Message
 from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
+from aerosurv_fdm.mavlink.parser import Parser
+from aerosurv_fdm.mavlink.transport import Transport
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome, Truth
@@ -62,14 +67,14 @@ class Pending:
 _ACK_KEYS = {r: f"ack_{r}" for r in range(10)}  # the counter of each MAV_RESULT, named once
 
 # the pilot's own messages, encoded positionally (`Codec.frame`) in the field order named here
-COMMAND_INT = link.layout(
+COMMAND_INT = layout(
     "COMMAND_INT", "target_system target_component frame command current autocontinue param1 param2 param3 param4 x y z"
 )
-COMMAND_LONG = link.layout(
+COMMAND_LONG = layout(
     "COMMAND_LONG",
     "target_system target_component command confirmation param1 param2 param3 param4 param5 param6 param7",
 )
-HEARTBEAT = link.layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
+HEARTBEAT = layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
 
 
 class Pilot:
@@ -84,7 +89,7 @@ class Pilot:
         deltas_deg: tuple[float, ...],
         dt_s: float,
         n: int,
-        transport: link.Transport,
+        transport: Transport,
         seed: int,
         key: bytes | None = None,
     ) -> None:
@@ -93,8 +98,8 @@ class Pilot:
         self.dt_ms = int(round(dt_s * 1000))
         self._wrap_ms = telemetry.boot_wrap_ms(dt_s)
         self.transport, self.seed = transport, seed
-        self.codec = link.Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
-        self.parser = link.Parser(key, ignore=NOT_READ)
+        self.codec = Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
+        self.parser = Parser(key, ignore=NOT_READ)
         self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
         self._searcher_ids = frozenset(self.ids)
         self._handlers = {
@@ -141,7 +146,7 @@ class Pilot:
     def _command(self, p: Pending) -> None:
         a = p.params
         if p.as_int:
-            frame = self.codec.frame(COMMAND_INT, p.sysid, 1, link.FRAME_GLOBAL, p.command, 0, 0, a[0], a[1], a[2], 0.0,
+            frame = self.codec.frame(COMMAND_INT, p.sysid, 1, mav.FRAME_GLOBAL, p.command, 0, 0, a[0], a[1], a[2], 0.0,
                                      0, 0, 0.0)
         else:
             frame = self.codec.frame(COMMAND_LONG, p.sysid, 1, p.command, p.tries - 1, a[0], a[1], a[2], 0.0, 0.0, 0.0,
@@ -157,8 +162,8 @@ class Pilot:
     def _heartbeat(self, now: float) -> None:
         if now >= self._next_heartbeat:
             self._next_heartbeat = now + 1.0
-            self._outbox.append(self.codec.frame(HEARTBEAT, link.TYPE_ONBOARD_CONTROLLER, link.AUTOPILOT_INVALID, 0, 0,
-                                                 link.STATE_ACTIVE, 3))
+            self._outbox.append(self.codec.frame(HEARTBEAT, mav.TYPE_ONBOARD_CONTROLLER, mav.AUTOPILOT_INVALID, 0, 0,
+                                                 mav.STATE_ACTIVE, 3))
 
     def _resend(self, now: float) -> None:
         for key, p in list(self.pending.items()):
@@ -167,7 +172,7 @@ class Pilot:
             if p.tries > self.cfg.retries:
                 del self.pending[key]
                 self.stats["no_ack"] += 1
-                log.warning("pilot: no ACK from %d for %s", p.sysid, link.command_name(p.command))
+                log.warning("pilot: no ACK from %d for %s", p.sysid, mav.command_name(p.command))
                 continue
             p.tries += 1
             self.stats["resent"] += 1
@@ -198,12 +203,12 @@ class Pilot:
             self._outbox.clear()
         return len(datagrams)
 
-    def _handle(self, msg: link.Message) -> None:
+    def _handle(self, msg: Message) -> None:
         handler = self._handlers.get(msg.get_type())
         if handler is not None:
             handler(msg, msg.get_srcSystem())
 
-    def _position(self, msg: link.Message, src: int) -> None:
+    def _position(self, msg: Message, src: int) -> None:
         if src not in self._searcher_ids:
             return
         lat, lon, hdg = msg.lat / 1e7, msg.lon / 1e7, msg.hdg / 100.0
@@ -213,22 +218,22 @@ class Pilot:
         self.fixes[src] = Fix(msg.time_boot_ms, lat, lon, hdg)
         self.latest_fix_ms = msg.time_boot_ms
 
-    def _traffic(self, msg: link.Message, src: int) -> None:
+    def _traffic(self, msg: Message, src: int) -> None:
         if msg.ICAO_address == self.cfg.ufv_icao and self.latest_fix_ms >= 0:
             self.ufv[self.latest_fix_ms] = (msg.lat / 1e7, msg.lon / 1e7, msg.heading / 100.0)
 
-    def _mode(self, msg: link.Message, src: int) -> None:
+    def _mode(self, msg: Message, src: int) -> None:
         if src in self._searcher_ids and msg.get_srcComponent() == 1:
             self.modes[src] = msg.custom_mode
             if msg.custom_mode == modes.AUTO and src in self.held:
                 self.held.discard(src)  # the operator handed it back
                 log.info("pilot: %d is back in AUTO; flying it again", src)
 
-    def _answer(self, msg: link.Message, src: int) -> None:
+    def _answer(self, msg: Message, src: int) -> None:
         if msg.target_system == self.cfg.pilot_sysid:
             self._ack(src, msg.command, msg.result)
 
-    def _text(self, msg: link.Message, src: int) -> None:
+    def _text(self, msg: Message, src: int) -> None:
         if src != self.cfg.sentinel_sysid:
             return
         text = msg.text.decode(errors="replace") if isinstance(msg.text, bytes) else str(msg.text)
@@ -246,27 +251,27 @@ class Pilot:
             self.stats["stray_ack"] += 1
             return
         self.stats[_ACK_KEYS.get(result) or f"ack_{result}"] += 1
-        if result == link.RESULT_UNSUPPORTED and p.as_int:
+        if result == mav.RESULT_UNSUPPORTED and p.as_int:
             p.as_int, p.tries = False, 1  # older autopilots take it only as COMMAND_LONG
             self.stats["fallback_long"] += 1
             self._command(p)
             return
         del self.pending[(sysid, command)]
-        if result == link.RESULT_TEMPORARILY_REJECTED:  # an operator holds it: back off, no retries
+        if result == mav.RESULT_TEMPORARILY_REJECTED:  # an operator holds it: back off, no retries
             self.held.add(sysid)
             self._after_mode.pop(sysid, None)
             self.stats["backed_off"] += 1
             log.info("pilot: an operator holds %d; leaving it alone until it is back in AUTO", sysid)
-        elif command == link.CMD_GUIDED_CHANGE_HEADING and result == link.RESULT_FAILED:
+        elif command == mav.CMD_GUIDED_CHANGE_HEADING and result == mav.RESULT_FAILED:
             log.info("pilot: %d is not in GUIDED; switching it and sending the course again", sysid)
             self.modes[sysid] = -1
             self._guide(sysid, p.params)
-        elif command == link.CMD_DO_SET_MODE and result == link.RESULT_ACCEPTED:
+        elif command == mav.CMD_DO_SET_MODE and result == mav.RESULT_ACCEPTED:
             self.modes[sysid] = modes.GUIDED
             if sysid in self._after_mode:
-                self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
-        elif result != link.RESULT_ACCEPTED:
-            log.warning("pilot: %s refused by %d (result %d)", link.command_name(command), sysid, result)
+                self._issue(sysid, mav.CMD_GUIDED_CHANGE_HEADING, self._after_mode.pop(sysid))
+        elif result != mav.RESULT_ACCEPTED:
+            log.warning("pilot: %s refused by %d (result %d)", mav.command_name(command), sysid, result)
 
     def _flies(self, sysid: int) -> bool:
         """True if the policy flies this searcher: not held, and in AUTO or the pilot's GUIDED (or not yet seen)."""
@@ -275,11 +280,11 @@ class Pilot:
     def _guide(self, sysid: int, params: tuple[float, ...]) -> None:
         """Send a heading change, or hold it until the searcher has ACKed the switch to GUIDED."""
         if self.modes.get(sysid) == modes.GUIDED:
-            self._issue(sysid, link.CMD_GUIDED_CHANGE_HEADING, params)
+            self._issue(sysid, mav.CMD_GUIDED_CHANGE_HEADING, params)
             return
         self._after_mode[sysid] = params
-        if (sysid, link.CMD_DO_SET_MODE) not in self.pending:
-            self._issue(sysid, link.CMD_DO_SET_MODE, (1.0, float(modes.GUIDED), 0.0), as_int=False)
+        if (sysid, mav.CMD_DO_SET_MODE) not in self.pending:
+            self._issue(sysid, mav.CMD_DO_SET_MODE, (1.0, float(modes.GUIDED), 0.0), as_int=False)
 
     # --- deciding -------------------------------------------------------------------------------
 

@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from aerosurv_fdm.mavlink import link
 from aerosurv_fdm.mavlink.fleet import Fleet
 from aerosurv_fdm.mavlink.flight import Flight, make_flight
 from aerosurv_fdm.mavlink.pilot import Pilot
 from aerosurv_fdm.mavlink.tlog import TlogWriter
+from aerosurv_fdm.mavlink.transport import Transport, memory_pair, open_link
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome
@@ -49,7 +49,7 @@ def peer_url(url: str) -> str:
 
 
 def make_pilot(
-    mission: Mission, policy: Policy, transport: link.Transport, seed: int, key: bytes | None, frame: LocalFrame
+    mission: Mission, policy: Policy, transport: Transport, seed: int, key: bytes | None, frame: LocalFrame
 ) -> Pilot:
     """A pilot for `mission` whose policy draws the same per-decision numbers as direct mode does."""
     return Pilot(
@@ -89,22 +89,22 @@ def fly(
     tlog = TlogWriter(opts.tlog) if opts.tlog else None
     fleet = Fleet(mission, flight, opts.key, tlog, opts.speed)
     fleet.on_decision = on_decision
-    links: list[link.Transport] = []
+    links: list[Transport] = []
     pilot = None
     try:
         for i, url in enumerate(opts.gcs or []):
-            links.append(link.open_link(url))
+            links.append(open_link(url))
             fleet.add_link(f"gcs{i}", links[-1])
         if opts.guidance == "mavlink":
             if opts.pilot_link:
-                links.append(link.open_link(opts.pilot_link))
+                links.append(open_link(opts.pilot_link))
                 port = fleet.add_link("pilot", links[-1])
                 if notify:
                     notify(f"waiting for the pilot on {opts.pilot_link} "
                            f"(aerosurv pilot MISSION --policy P --link {peer_url(opts.pilot_link)})")
                 fleet.expect_client(port, mission.mavlink.pilot_sysid, f"pilot (sysid {mission.mavlink.pilot_sysid})")
             else:
-                fleet_end, pilot_end = link.memory_pair()
+                fleet_end, pilot_end = memory_pair()
                 fleet.add_link("pilot", fleet_end)
                 pilot = make_pilot(mission, policy, pilot_end, seed, opts.key, flight.frame)
                 fleet.peers.append(pilot.poll)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import constants as mav
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 
 MAX_HZ = 50.0
@@ -68,7 +68,7 @@ class Streams:
 
     def set_interval(self, sysid: int, msgid: float, interval_us: float, now: float) -> str:
         """Apply SET_MESSAGE_INTERVAL; '' if applied, else why it was refused (DENIED)."""
-        name = link.message_name(int(msgid)) if math.isfinite(msgid) and msgid >= 0 else None
+        name = mav.message_name(int(msgid)) if math.isfinite(msgid) and msgid >= 0 else None
         if name is None or (sysid, name) not in self.rates:
             streamed = ", ".join(self.defaults[sysid])
             return f"message {msgid:g} is not streamed (streamed: {streamed})"
@@ -88,7 +88,7 @@ class Streams:
 
     def interval_us(self, sysid: int, msgid: float) -> int:
         """MESSAGE_INTERVAL's interval: the period in us, -1 if switched off, 0 if not streamed."""
-        name = link.message_name(int(msgid)) if math.isfinite(msgid) and msgid >= 0 else None
+        name = mav.message_name(int(msgid)) if math.isfinite(msgid) and msgid >= 0 else None
         if (sysid, name) not in self.rates:
             return 0
         rate = self.rates[(sysid, name)]

@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from aerosurv_fdm.mavlink import link, modes
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink import modes
+from aerosurv_fdm.mavlink.codec import Codec, layout
 
 FLIGHT_SW_VERSION = 0x04050000  # reported as ArduPlane 4.5 (the command semantics followed)
 TEXT_LEN = 50
@@ -67,23 +69,23 @@ def _cdeg(course_deg: float) -> int:
 
 
 # the hot messages, encoded positionally (`Codec.frame`) in the field order named here
-HEARTBEAT = link.layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
-GLOBAL_POSITION_INT = link.layout("GLOBAL_POSITION_INT", "time_boot_ms lat lon alt relative_alt vx vy vz hdg")
-ADSB_VEHICLE = link.layout(
+HEARTBEAT = layout("HEARTBEAT", "type autopilot base_mode custom_mode system_status mavlink_version")
+GLOBAL_POSITION_INT = layout("GLOBAL_POSITION_INT", "time_boot_ms lat lon alt relative_alt vx vy vz hdg")
+ADSB_VEHICLE = layout(
     "ADSB_VEHICLE",
     "ICAO_address lat lon altitude_type altitude heading hor_velocity ver_velocity callsign emitter_type tslc flags"
     " squawk",
 )
-_BASE_MODE = link.MODE_FLAG_CUSTOM | link.MODE_FLAG_ARMED | link.MODE_FLAG_STABILIZE
+_BASE_MODE = mav.MODE_FLAG_CUSTOM | mav.MODE_FLAG_ARMED | mav.MODE_FLAG_STABILIZE
 
 
-def heartbeat(codec: link.Codec, mode: int) -> bytes:
-    base = _BASE_MODE | link.MODE_FLAG_GUIDED if mode == modes.GUIDED else _BASE_MODE
-    return codec.frame(HEARTBEAT, link.TYPE_FIXED_WING, link.AUTOPILOT_ARDUPILOTMEGA, base, mode, link.STATE_ACTIVE, 3)
+def heartbeat(codec: Codec, mode: int) -> bytes:
+    base = _BASE_MODE | mav.MODE_FLAG_GUIDED if mode == modes.GUIDED else _BASE_MODE
+    return codec.frame(HEARTBEAT, mav.TYPE_FIXED_WING, mav.AUTOPILOT_ARDUPILOTMEGA, base, mode, mav.STATE_ACTIVE, 3)
 
 
-def sys_status(codec: link.Codec) -> bytes:
-    s = link.SENSORS_PRESENT
+def sys_status(codec: Codec) -> bytes:
+    s = mav.SENSORS_PRESENT
     return codec.encode(
         "SYS_STATUS",
         onboard_control_sensors_present=s,
@@ -102,11 +104,11 @@ def sys_status(codec: link.Codec) -> bytes:
     )
 
 
-def gps_raw(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
+def gps_raw(codec: Codec, st: AircraftState, time_ms: int) -> bytes:
     return codec.encode(
         "GPS_RAW_INT",
         time_usec=time_ms * 1000,
-        fix_type=link.GPS_FIX_3D,
+        fix_type=mav.GPS_FIX_3D,
         lat=deg_e7(st.lat_deg),
         lon=deg_e7(st.lon_deg),
         alt=_mm(st.alt_m),
@@ -118,7 +120,7 @@ def gps_raw(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
     )
 
 
-def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt_m: float) -> bytes:
+def global_position(codec: Codec, st: AircraftState, time_ms: int, home_alt_m: float) -> bytes:
     """GLOBAL_POSITION_INT: what the pilot and a ground station's map read (hdg = course over ground)."""
     course, v, alt_mm = math.radians(st.course_deg), st.groundspeed_ms * 100.0, st.alt_m * 1000.0
     return codec.frame(
@@ -135,7 +137,7 @@ def global_position(codec: link.Codec, st: AircraftState, time_ms: int, home_alt
     )
 
 
-def attitude(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
+def attitude(codec: Codec, st: AircraftState, time_ms: int) -> bytes:
     course = math.radians(st.course_deg)
     return codec.encode(
         "ATTITUDE",
@@ -149,7 +151,7 @@ def attitude(codec: link.Codec, st: AircraftState, time_ms: int) -> bytes:
     )
 
 
-def vfr_hud(codec: link.Codec, st: AircraftState) -> bytes:
+def vfr_hud(codec: Codec, st: AircraftState) -> bytes:
     return codec.encode(
         "VFR_HUD",
         airspeed=st.groundspeed_ms,
@@ -161,26 +163,26 @@ def vfr_hud(codec: link.Codec, st: AircraftState) -> bytes:
     )
 
 
-def adsb(codec: link.Codec, target: TargetReport) -> bytes:
+def adsb(codec: Codec, target: TargetReport) -> bytes:
     return codec.frame(
         ADSB_VEHICLE,
         target.icao,
         deg_e7(target.lat_deg),
         deg_e7(target.lon_deg),
-        link.ADSB_ALTITUDE_GEOMETRIC,
+        mav.ADSB_ALTITUDE_GEOMETRIC,
         _mm(target.alt_m),
         _cdeg(target.course_deg),
         _clamp(target.speed_ms * 100, 0, 65535),
         0,
         target.callsign.encode()[:8],
-        link.ADSB_EMITTER_UAV,
+        mav.ADSB_EMITTER_UAV,
         0,
-        link.ADSB_FLAGS,
+        mav.ADSB_FLAGS,
         0o1200,
     )
 
 
-def statustext(codec: link.Codec, text: str, severity: int = link.SEVERITY_INFO, text_id: int = 0) -> list[bytes]:
+def statustext(codec: Codec, text: str, severity: int = mav.SEVERITY_INFO, text_id: int = 0) -> list[bytes]:
     """STATUSTEXT frames of one text: one frame up to 50 characters, else 50-character chunks under `text_id`
     (MAVLink 2 chunking; a chunk shorter than 50, empty if need be, ends the text)."""
     raw = text.encode()
@@ -195,7 +197,7 @@ def statustext(codec: link.Codec, text: str, severity: int = link.SEVERITY_INFO,
     ]
 
 
-def home_position(codec: link.Codec, home: AircraftState, time_ms: int) -> bytes:
+def home_position(codec: Codec, home: AircraftState, time_ms: int) -> bytes:
     return codec.encode(
         "HOME_POSITION",
         latitude=deg_e7(home.lat_deg),
@@ -212,10 +214,10 @@ def home_position(codec: link.Codec, home: AircraftState, time_ms: int) -> bytes
     )
 
 
-def autopilot_version(codec: link.Codec) -> bytes:
+def autopilot_version(codec: Codec) -> bytes:
     return codec.encode(
         "AUTOPILOT_VERSION",
-        capabilities=link.CAPABILITIES,
+        capabilities=mav.CAPABILITIES,
         flight_sw_version=FLIGHT_SW_VERSION,
         middleware_sw_version=0,
         os_sw_version=0,

@@ -12,7 +12,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink.constants import Message
+from aerosurv_fdm.mavlink.parser import Parser
 
 _STAMP = struct.Struct(">Q")
 
@@ -23,7 +25,7 @@ def frame_length(buf: bytes, start: int = 0) -> int:
         return 0
     marker, plen, flags = buf[start], buf[start + 1], buf[start + 2]
     if marker == 0xFD:
-        return 10 + plen + 2 + (13 if flags & link.SIGNED_FLAG else 0)
+        return 10 + plen + 2 + (13 if flags & mav.SIGNED_FLAG else 0)
     if marker == 0xFE:
         return 6 + plen + 2
     return 0
@@ -47,10 +49,10 @@ class TlogWriter:
         self._file.close()
 
 
-def read(path: str | Path) -> Iterator[tuple[float, link.Message]]:
+def read(path: str | Path) -> Iterator[tuple[float, Message]]:
     """(time s, message) for every decodable frame of a tlog."""
     data = Path(path).read_bytes()
-    parser = link.Parser()
+    parser = Parser()
     i = 0
     while i + 8 < len(data):
         (stamp,) = _STAMP.unpack_from(data, i)

@@ -15,10 +15,13 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from aerosurv_fdm.mavlink import ftp, link, modes, params, telemetry
+from aerosurv_fdm.mavlink import constants as mav
+from aerosurv_fdm.mavlink import ftp, modes, params, telemetry
+from aerosurv_fdm.mavlink.codec import Codec, layout
+from aerosurv_fdm.mavlink.constants import Message
 from aerosurv_fdm.mavlink.control import ACCEPTED, Control, Guidance, Verdict
-from aerosurv_fdm.mavlink.link import Message
 from aerosurv_fdm.mavlink.mission_items import MissionLists, goto_position, is_guided_goto
+from aerosurv_fdm.mavlink.parser import count
 from aerosurv_fdm.mavlink.streams import Streams
 from aerosurv_fdm.mavlink.telemetry import AircraftState
 
@@ -26,12 +29,12 @@ HEADING_TYPE_COURSE, HEADING_TYPE_HEADING = 0, 1
 MAX_ORBIT_M = 32767.0  # the largest WP_LOITER_RAD; a go-to's own radius may not exceed it either
 COMPID_AUTOPILOT = 1
 STREAMED_ON_REQUEST = frozenset({"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS"})
-CMD_GUIDED_CHANGE_HEADING = link.CMD_GUIDED_CHANGE_HEADING
-COMMAND_ACK = link.layout("COMMAND_ACK", "command result progress result_param2 target_system target_component")
+CMD_GUIDED_CHANGE_HEADING = mav.CMD_GUIDED_CHANGE_HEADING
+COMMAND_ACK = layout("COMMAND_ACK", "command result progress result_param2 target_system target_component")
 MISSION_RESULT = {  # MAV_RESULT of a refused guided go-to -> MAV_MISSION_RESULT
-    link.RESULT_DENIED: link.MISSION_INVALID,
-    link.RESULT_FAILED: link.MISSION_DENIED,
-    link.RESULT_TEMPORARILY_REJECTED: link.MISSION_DENIED,
+    mav.RESULT_DENIED: mav.MISSION_INVALID,
+    mav.RESULT_FAILED: mav.MISSION_DENIED,
+    mav.RESULT_TEMPORARILY_REJECTED: mav.MISSION_DENIED,
 }
 
 
@@ -59,7 +62,7 @@ class VehicleEndpoint:
 
     def __init__(
         self,
-        codec: link.Codec,
+        codec: Codec,
         guidable: bool,
         home: AircraftState,
         table: params.Table,
@@ -94,9 +97,9 @@ class VehicleEndpoint:
     # --- helpers ------------------------------------------------------------------------------
 
     def _count(self, reason: str, detail: str) -> None:
-        link.count(self.stats, reason, f"vehicle {self.sysid}: {detail}")
+        count(self.stats, reason, f"vehicle {self.sysid}: {detail}")
 
-    def _text(self, text: str, severity: int = link.SEVERITY_WARNING) -> list[bytes]:
+    def _text(self, text: str, severity: int = mav.SEVERITY_WARNING) -> list[bytes]:
         self._text_id = self._text_id % 65535 + 1
         return telemetry.statustext(self.codec, text, severity, self._text_id)
 
@@ -122,10 +125,10 @@ class VehicleEndpoint:
             before = self._before()
             verdict = (
                 self.control.set_mode(msg.custom_mode, msg.get_srcSystem())
-                if msg.base_mode & link.MODE_FLAG_CUSTOM
-                else Verdict(link.RESULT_DENIED, "SET_MODE needs base_mode CUSTOM_MODE_ENABLED")
+                if msg.base_mode & mav.MODE_FLAG_CUSTOM
+                else Verdict(mav.RESULT_DENIED, "SET_MODE needs base_mode CUSTOM_MODE_ENABLED")
             )
-            return self._verdict(msg, link.MSG_ID_SET_MODE, verdict, before)
+            return self._verdict(msg, mav.MSG_ID_SET_MODE, verdict, before)
         if kind.startswith("PARAM_"):
             return self._param(msg, now)
         if is_guided_goto(msg):
@@ -153,12 +156,12 @@ class VehicleEndpoint:
         reply = Reply([self._ack(msg, command, verdict.result)])
         self._changes(reply, before)
         if not verdict.accepted:
-            self._refused(reply, msg, f"{link.command_name(command).removeprefix('MAV_CMD_')}: {verdict.reason}",
+            self._refused(reply, msg, f"{mav.command_name(command).removeprefix('MAV_CMD_')}: {verdict.reason}",
                           verdict.result)
         return reply
 
     def _refused(self, reply: Reply, msg: Message, why: str, result: int) -> None:
-        name = "temporarily_rejected" if result == link.RESULT_TEMPORARILY_REJECTED else "refused"
+        name = "temporarily_rejected" if result == mav.RESULT_TEMPORARILY_REJECTED else "refused"
         self._count(name, why)
         if msg.get_srcSystem() != self.pilot:  # a person reads STATUSTEXT; the pilot reads result codes
             reply.frames += self._text(why)
@@ -175,7 +178,7 @@ class VehicleEndpoint:
                 if c.held_by is not None
                 else f"searcher {self.sysid} back to the policy"
             )
-            reply.broadcast += self._text(text, link.SEVERITY_INFO)
+            reply.broadcast += self._text(text, mav.SEVERITY_INFO)
 
     # --- commands -----------------------------------------------------------------------------
 
@@ -187,77 +190,77 @@ class VehicleEndpoint:
         if cmd == CMD_GUIDED_CHANGE_HEADING:
             verdict = self._heading(p1, p2, p3, src)
             if verdict is ACCEPTED and src == self.pilot:  # the pilot's every decision: only the course changed
-                return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED)], guidance_changed=True)
+                return Reply([self._ack(msg, cmd, mav.RESULT_ACCEPTED)], guidance_changed=True)
             return self._verdict(msg, cmd, verdict, before)
-        if cmd == link.CMD_DO_SET_MODE:
+        if cmd == mav.CMD_DO_SET_MODE:
             verdict = (
                 control.set_mode(p2, src)
                 if _finite(p1) and int(p1) & 1
-                else Verdict(link.RESULT_DENIED, "param1 must have bit 0 (custom mode) set")
+                else Verdict(mav.RESULT_DENIED, "param1 must have bit 0 (custom mode) set")
             )
-        elif cmd == link.CMD_DO_REPOSITION:
+        elif cmd == mav.CMD_DO_REPOSITION:
             lat, lon = (msg.x / 1e7, msg.y / 1e7) if is_int else (msg.param5, msg.param6)
             flags = p2 if _finite(p2) else 0.0
-            verdict = self._reposition(int(flags) & link.REPOSITION_FLAG_CHANGE_MODE, p3, lat, lon, src)
-        elif cmd == link.CMD_NAV_RETURN_TO_LAUNCH:
+            verdict = self._reposition(int(flags) & mav.REPOSITION_FLAG_CHANGE_MODE, p3, lat, lon, src)
+        elif cmd == mav.CMD_NAV_RETURN_TO_LAUNCH:
             verdict = control.set_mode(modes.RTL, src)
-        elif cmd == link.CMD_NAV_LOITER_UNLIM:
+        elif cmd == mav.CMD_NAV_LOITER_UNLIM:
             verdict = control.set_mode(modes.LOITER, src)
-        elif cmd == link.CMD_MISSION_START:
+        elif cmd == mav.CMD_MISSION_START:
             verdict = control.set_mode(modes.AUTO, src)
-        elif cmd == link.CMD_COMPONENT_ARM_DISARM:
+        elif cmd == mav.CMD_COMPONENT_ARM_DISARM:
             verdict = (
                 ACCEPTED
                 if p1 == 1.0
-                else Verdict(link.RESULT_DENIED, "airborne: disarming in flight is refused")
+                else Verdict(mav.RESULT_DENIED, "airborne: disarming in flight is refused")
             )
-        elif cmd == link.CMD_DO_CHANGE_SPEED:
+        elif cmd == mav.CMD_DO_CHANGE_SPEED:
             speed = self.params["AIRSPEED_CRUISE"] if "AIRSPEED_CRUISE" in self.params.index else 0.0
-            verdict = Verdict(link.RESULT_DENIED, f"the speed is fixed at {speed:g} m/s: the policy is trained for it")
-        elif cmd == link.CMD_DO_SET_HOME:
-            verdict = Verdict(link.RESULT_DENIED, "home is the start position of the episode")
-        elif cmd == link.CMD_SET_MESSAGE_INTERVAL:
+            verdict = Verdict(mav.RESULT_DENIED, f"the speed is fixed at {speed:g} m/s: the policy is trained for it")
+        elif cmd == mav.CMD_DO_SET_HOME:
+            verdict = Verdict(mav.RESULT_DENIED, "home is the start position of the episode")
+        elif cmd == mav.CMD_SET_MESSAGE_INTERVAL:
             why = streams.set_interval(self.sysid, p1, p2, now)
-            verdict = Verdict(link.RESULT_DENIED, why) if why else ACCEPTED
+            verdict = Verdict(mav.RESULT_DENIED, why) if why else ACCEPTED
         else:
             return self._request(msg, cmd, p1, streams)
         return self._verdict(msg, cmd, verdict, before)
 
     def _request(self, msg: Message, cmd: int, p1: float, streams: Streams) -> Reply:
         """Commands that ask for a message: the ACK, then the message."""
-        wanted = link.message_name(int(p1)) if cmd == link.CMD_REQUEST_MESSAGE and _finite(p1) and p1 >= 0 else None
-        if cmd == link.CMD_GET_HOME_POSITION or wanted == "HOME_POSITION":
-            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), self.home_position()])
-        if cmd == link.CMD_REQUEST_AUTOPILOT_CAPABILITIES or wanted == "AUTOPILOT_VERSION":
-            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), telemetry.autopilot_version(self.codec)])
-        if cmd == link.CMD_GET_MESSAGE_INTERVAL:
+        wanted = mav.message_name(int(p1)) if cmd == mav.CMD_REQUEST_MESSAGE and _finite(p1) and p1 >= 0 else None
+        if cmd == mav.CMD_GET_HOME_POSITION or wanted == "HOME_POSITION":
+            return Reply([self._ack(msg, cmd, mav.RESULT_ACCEPTED), self.home_position()])
+        if cmd == mav.CMD_REQUEST_AUTOPILOT_CAPABILITIES or wanted == "AUTOPILOT_VERSION":
+            return Reply([self._ack(msg, cmd, mav.RESULT_ACCEPTED), telemetry.autopilot_version(self.codec)])
+        if cmd == mav.CMD_GET_MESSAGE_INTERVAL:
             msgid = int(p1) if _finite(p1) and 0 <= p1 < 2**16 else 0
             interval = streams.interval_us(self.sysid, p1)
             frame = self.codec.encode("MESSAGE_INTERVAL", message_id=msgid, interval_us=interval)
-            return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED), frame])
-        if cmd == link.CMD_REQUEST_MESSAGE:
+            return Reply([self._ack(msg, cmd, mav.RESULT_ACCEPTED), frame])
+        if cmd == mav.CMD_REQUEST_MESSAGE:
             if wanted in STREAMED_ON_REQUEST:
-                return Reply([self._ack(msg, cmd, link.RESULT_ACCEPTED)], wanted=[wanted])
-            reply = Reply([self._ack(msg, cmd, link.RESULT_DENIED)])
-            self._refused(reply, msg, f"REQUEST_MESSAGE: message {p1:g} is not provided", link.RESULT_DENIED)
+                return Reply([self._ack(msg, cmd, mav.RESULT_ACCEPTED)], wanted=[wanted])
+            reply = Reply([self._ack(msg, cmd, mav.RESULT_DENIED)])
+            self._refused(reply, msg, f"REQUEST_MESSAGE: message {p1:g} is not provided", mav.RESULT_DENIED)
             return reply
-        self._count("unsupported", link.command_name(cmd))
-        return Reply([self._ack(msg, cmd, link.RESULT_UNSUPPORTED)])
+        self._count("unsupported", mav.command_name(cmd))
+        return Reply([self._ack(msg, cmd, mav.RESULT_UNSUPPORTED)])
 
     def _heading(self, heading_type: float, heading: float, accel: float, src: int) -> Verdict:
         """GUIDED_CHANGE_HEADING, ArduPlane semantics: course over ground (or heading), held until changed."""
         if heading_type not in (HEADING_TYPE_COURSE, HEADING_TYPE_HEADING):
-            return Verdict(link.RESULT_DENIED, f"heading type {heading_type:g}: 0 (course) or 1 (heading)")
+            return Verdict(mav.RESULT_DENIED, f"heading type {heading_type:g}: 0 (course) or 1 (heading)")
         if not (math.isfinite(heading) and math.isfinite(accel) and 0.0 <= heading < 360.0):
-            return Verdict(link.RESULT_DENIED, f"course {heading:g}: must be in [0, 360)")
+            return Verdict(mav.RESULT_DENIED, f"course {heading:g}: must be in [0, 360)")
         return self.control.guide(Guidance("course", float(heading)), src)
 
     def _reposition(self, change_mode: int, radius_m: float, lat: float, lon: float, src: int) -> Verdict:
         """Fly to a point and orbit it (radius param3 if given, else WP_LOITER_RAD; negative: counter-clockwise)."""
         if not valid_latlon(lat, lon):
-            return Verdict(link.RESULT_DENIED, f"no such position ({lat:g}, {lon:g})")
+            return Verdict(mav.RESULT_DENIED, f"no such position ({lat:g}, {lon:g})")
         if _finite(radius_m) and abs(radius_m) > MAX_ORBIT_M:
-            return Verdict(link.RESULT_DENIED, f"orbit radius {radius_m:g} m: at most {MAX_ORBIT_M:g} m")
+            return Verdict(mav.RESULT_DENIED, f"orbit radius {radius_m:g} m: at most {MAX_ORBIT_M:g} m")
         radius = float(radius_m) if _finite(radius_m) and abs(radius_m) >= 1.0 else None
         target = Guidance("point", point=(float(lat), float(lon)), radius_m=radius)
         return self.control.guide(target, src, switch_mode=bool(change_mode))
@@ -267,7 +270,7 @@ class VehicleEndpoint:
         before = self._before()
         lat, lon = goto_position(msg)
         verdict = self._reposition(1, math.nan, lat, lon, msg.get_srcSystem())
-        result = link.MISSION_ACCEPTED if verdict.accepted else MISSION_RESULT.get(verdict.result, link.MISSION_DENIED)
+        result = mav.MISSION_ACCEPTED if verdict.accepted else MISSION_RESULT.get(verdict.result, mav.MISSION_DENIED)
         reply = Reply([self.codec.encode("MISSION_ACK", target_system=msg.get_srcSystem(),
                                          target_component=msg.get_srcComponent(), type=result, mission_type=0)])
         self._changes(reply, before)
