@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import time
+from test_mavlink_support import Clock
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.geodesy import LocalFrame
@@ -11,11 +11,11 @@ from aerosurv_fdm.mavlink.session import make_pilot
 from aerosurv_fdm.policies.baselines import PursuitPolicy
 
 
-def _pilot(retries: int = 2):
+def _pilot(retries: int = 2, clock: Clock | None = None):
     mission = mission_mod.loads("", "<test>", (f"mavlink.retries={retries}", "mavlink.ack_timeout_s=0.05"))
     ours, theirs = link.memory_pair()
     frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
-    pilot = make_pilot(mission, PursuitPolicy(mission), ours, 0, None, frame)
+    pilot = make_pilot(mission, PursuitPolicy(mission), ours, 0, None, frame, clock or Clock())
     return pilot, theirs
 
 
@@ -107,15 +107,22 @@ def test_decides_only_when_every_searcher_and_the_ufv_reported_the_decision_time
 
 
 def test_resends_without_ack_then_gives_up():
-    pilot, theirs = _pilot(retries=2)
+    clock = Clock()
+    pilot, theirs = _pilot(retries=2, clock=clock)
     _heartbeats(theirs)
     _burst(theirs, 360_000)
     pilot.poll()
     assert len(_commands(theirs)) == 3
-    deadline = time.monotonic() + 2.0
-    while pilot.pending and time.monotonic() < deadline:
-        time.sleep(0.06)
+    clock.now += 0.04  # within ack_timeout_s: nothing resent yet
+    pilot.poll()
+    assert _commands(theirs) == [] and pilot.stats["resent"] == 0
+    for _ in range(2):  # the two retries, one per timeout
+        clock.now += 0.06
         pilot.poll()
+        assert len(_commands(theirs)) == 3
+    clock.now += 0.06
+    pilot.poll()
+    assert _commands(theirs) == []
     assert pilot.stats["resent"] == 6 and pilot.stats["no_ack"] == 3 and not pilot.pending
 
 

@@ -11,7 +11,7 @@ stays a teammate at its real position in everyone's picture.
 Decision points: at each one the searchers send GLOBAL_POSITION_INT stamped with the decision
 time (time_boot_ms = k * dt exactly), then the sentinel sends ADSB_VEHICLE, all in one datagram;
 telemetry inside a leg is stamped strictly before the next decision time, and an episode's end
-is announced by STATUSTEXT from every vehicle instead, so a pilot can recognise a decision from
+is announced by STATUSTEXT from every vehicle instead (protocol.py), so a pilot can recognise a decision from
 the traffic alone.
 """
 
@@ -30,7 +30,7 @@ import numpy as np
 
 from aerosurv_fdm import guidance
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.mavlink import modes, params, telemetry
+from aerosurv_fdm.mavlink import modes, params, protocol, telemetry
 from aerosurv_fdm.mavlink.codec import Codec
 from aerosurv_fdm.mavlink.constants import Message
 from aerosurv_fdm.mavlink.control import Guidance
@@ -51,7 +51,6 @@ log = logging.getLogger("aerosurv.mavlink")
 
 SENTINEL_ORBIT_KM = 5.0
 SENTINEL_SPEED_MS = 60.0
-RUN_COMPLETE = "aerosurv: run complete"
 BURST_REPEAT_S = 0.5
 RUNNING = int(Outcome.RUNNING)
 LOITER_KINDS = frozenset({"loiter", "home", "point"})  # orbits whose radius is WP_LOITER_RAD unless given
@@ -408,7 +407,7 @@ class Fleet:
             if self.on_decision is not None:
                 self.on_decision(self.flight)
         outcome, steps = int(truth.outcome[0]), int(truth.t[0])
-        self.announce(f"episode {index}: {Outcome(outcome).name} after {steps} steps")
+        self.announce(protocol.encode(protocol.EpisodeEnd(index, Outcome(outcome).name, steps)))
         return outcome, steps
 
     def finish(self) -> None:
@@ -418,7 +417,7 @@ class Fleet:
         pilot like one more decision point.
         """
         for _ in range(3):
-            self.announce(RUN_COMPLETE, everyone=False)
+            self.announce(protocol.encode(protocol.RunComplete()), everyone=False)
             for peer in self.peers:
                 peer()
             self.service(0.0)

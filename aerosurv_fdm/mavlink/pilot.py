@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -27,11 +28,10 @@ import numpy as np
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading
 from aerosurv_fdm.mavlink import constants as mav
-from aerosurv_fdm.mavlink import modes, telemetry
+from aerosurv_fdm.mavlink import modes, protocol, telemetry
 from aerosurv_fdm.mavlink.codec import Codec, layout
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.constants import Message
-from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
 from aerosurv_fdm.mavlink.parser import Parser
 from aerosurv_fdm.mavlink.transport import Transport
 from aerosurv_fdm.policies import Policy
@@ -78,7 +78,10 @@ HEARTBEAT = layout("HEARTBEAT", "type autopilot base_mode custom_mode system_sta
 
 
 class Pilot:
-    """Flies n searchers with a policy over one MAVLink transport; call `poll` often."""
+    """Flies n searchers with a policy over one MAVLink transport; call `poll` often.
+
+    `clock` times ACK timeouts, heartbeats and the idle timeout of `run` (wall seconds; a test moves it by hand).
+    """
 
     def __init__(
         self,
@@ -92,12 +95,13 @@ class Pilot:
         transport: Transport,
         seed: int,
         key: bytes | None = None,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
         self.deltas_deg = [float(d) for d in deltas_deg]
         self.dt_ms = int(round(dt_s * 1000))
         self._wrap_ms = telemetry.boot_wrap_ms(dt_s)
-        self.transport, self.seed = transport, seed
+        self.transport, self.seed, self.clock = transport, seed, clock
         self.codec = Codec(cfg.pilot_sysid, cfg.pilot_compid, key, link_id=200)
         self.parser = Parser(key, ignore=NOT_READ)
         self.ids = [cfg.first_searcher_sysid + i for i in range(n)]
@@ -186,7 +190,7 @@ class Pilot:
         Returns the number of datagrams received.
         """
         datagrams = self.transport.recv(timeout)
-        self._now = now = time.monotonic()  # one clock reading per round: what is sent now is stamped with it
+        self._now = now = self.clock()  # one clock reading per round: what is sent now is stamped with it
         for datagram in datagrams:
             for msg in self.parser.feed(datagram):
                 self.heard = True
@@ -236,13 +240,12 @@ class Pilot:
     def _text(self, msg: Message, src: int) -> None:
         if src != self.cfg.sentinel_sysid:
             return
-        text = msg.text.decode(errors="replace") if isinstance(msg.text, bytes) else str(msg.text)
-        if text == RUN_COMPLETE:
+        said = protocol.decode(msg.text)
+        if isinstance(said, protocol.RunComplete):
             self.done = True
-        elif text.startswith("episode"):
-            self.outcomes.append(text)
-            number = text.split(":", 1)[0].removeprefix("episode").strip()
-            self.episode = int(number) + 1 if number.isdigit() else self.episode + 1
+        elif isinstance(said, protocol.EpisodeEnd):
+            self.outcomes.append(protocol.encode(said))
+            self.episode = said.episode + 1
             self.step = 0
 
     def _ack(self, sysid: int, command: int, result: int) -> None:
@@ -331,10 +334,10 @@ class Pilot:
 
     def run(self, idle_timeout_s: float = 30.0, what: str = "the fleet") -> None:
         """Own-process loop: poll until the fleet announces the end; an AerosurvError after a silence."""
-        last_traffic = time.monotonic()
+        last_traffic = self.clock()
         while not self.done:
             if self.poll(0.05):
-                last_traffic = time.monotonic()
-            elif time.monotonic() - last_traffic > idle_timeout_s:
+                last_traffic = self.clock()
+            elif self.clock() - last_traffic > idle_timeout_s:
                 state = "went silent" if self.heard else "never answered"
                 raise AerosurvError(f"{what} {state}: nothing received for {idle_timeout_s:g} s")

@@ -49,7 +49,13 @@ def peer_url(url: str) -> str:
 
 
 def make_pilot(
-    mission: Mission, policy: Policy, transport: Transport, seed: int, key: bytes | None, frame: LocalFrame
+    mission: Mission,
+    policy: Policy,
+    transport: Transport,
+    seed: int,
+    key: bytes | None,
+    frame: LocalFrame,
+    clock: Callable[[], float] = time.monotonic,
 ) -> Pilot:
     """A pilot for `mission` whose policy draws the same per-decision numbers as direct mode does."""
     return Pilot(
@@ -63,6 +69,7 @@ def make_pilot(
         transport,
         seed,
         key,
+        clock,
     )
 
 
