@@ -160,6 +160,7 @@ def test_other_modes_are_refused_with_the_reason_and_counted():
         (modes.FBWA, link.RESULT_FAILED, "stick input"),
         (modes.TAKEOFF, link.RESULT_FAILED, "airborne"),
         (18, link.RESULT_FAILED, "quadplane"),
+        (26, link.RESULT_FAILED, "AUTOLAND refused: the searchers do not land"),
         (99, link.RESULT_DENIED, "no ArduPlane mode 99"),
         (9, link.RESULT_DENIED, "no ArduPlane mode 9"),
         (10.5, link.RESULT_DENIED, "no ArduPlane mode"),
@@ -169,7 +170,22 @@ def test_other_modes_are_refused_with_the_reason_and_counted():
         assert _results(msgs) == [(link.CMD_DO_SET_MODE, result)], mode
         assert any(why in t for t in texts(msgs)), (mode, texts(msgs))
     assert v.mode == MODE_AUTO and v.control.held_by is None
-    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == 8
+    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == 9
+
+
+def test_every_arduplane_mode_is_flown_or_refused_by_its_name():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    v = fleet.searchers[0]
+    assert modes.name(modes.AUTOLAND) == "AUTOLAND"
+    for mode in modes.NAMES:
+        msgs = _exchange(fleet, gcs, set_mode(codec, v.sysid, mode))
+        if mode in modes.SUPPORTED:
+            assert _results(msgs) == [(link.CMD_DO_SET_MODE, link.RESULT_ACCEPTED)], mode
+        else:
+            assert _results(msgs) == [(link.CMD_DO_SET_MODE, link.RESULT_FAILED)], mode
+            assert any(t.startswith(f"DO_SET_MODE: {mavutil.mode_mapping_apm[mode]} refused: ") for t in texts(msgs))
+    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == len(modes.NAMES) - len(modes.SUPPORTED)
 
 
 def test_command_table():
