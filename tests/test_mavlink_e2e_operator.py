@@ -84,7 +84,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         observer.until("ROLL_LIMIT_DEG 20", lambda: any(
             m.param_id == "ROLL_LIMIT_DEG" and m.param_value == 20.0 for m in observer.log[(1, "PARAM_VALUE")]))
         limited_from_ms = observer.log[(1, "ATTITUDE")][-1].time_boot_ms + 15_000  # the bank command slews down
-        for what, pattern in (("wp", r"^16 0 "), ("fence", r"^5003 0 "), ("rally", r"^5100 3 ")):
+        for what, pattern in (("wp", r"^16 0 "), ("fence", r"^5003 0 "), ("rally", r"^5100 0 ")):
             console.send(f"{what} list")
             console.expect(pattern, timeout=20)
 

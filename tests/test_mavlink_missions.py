@@ -48,7 +48,8 @@ def test_mission_is_home_fence_is_the_area_rally_is_home(as_int):
         for item in (wp, rally):
             x, y = frame.to_plane(*_latlon(item))
             assert math.hypot(x - home[0], y - home[1]) < 0.01
-        assert rally.z == pytest.approx(mission.jsbsim.altitude_m)
+        for item in (wp, rally):  # home: the start, at the altitude it flies (above mean sea level)
+            assert (item.frame, item.z) == (link.FRAME_GLOBAL, pytest.approx(mission.jsbsim.altitude_m))
         assert fence.command == link.CMD_NAV_FENCE_CIRCLE_INCLUSION
         assert fence.param1 == mission.area.radius_km * 1000.0
         assert _latlon(fence) == pytest.approx((frame.ref_lat_deg, frame.ref_lon_deg), abs=1e-7)

@@ -30,21 +30,18 @@ def _run(fleet, *ends) -> list[Counter]:
 
 
 def test_every_vehicle_streams_at_the_configured_rates():
-    mission, fleet, gcs = make_fleet()
-    cfg = mission.mavlink
+    """Each message at the rate of its group, the groups' rates set by the mission; nothing else streamed."""
+    _, fleet, gcs = make_fleet(overrides=("mavlink.status_hz=2", "mavlink.gps_hz=3", "mavlink.position_hz=5"))
     (seen,) = _run(fleet, gcs)
-    want = {
-        "HEARTBEAT": cfg.status_hz,
-        "SYS_STATUS": cfg.status_hz,
-        "ADSB_VEHICLE": cfg.status_hz,
-        "GPS_RAW_INT": cfg.gps_hz,
-        "GLOBAL_POSITION_INT": cfg.position_hz,
-        "ATTITUDE": cfg.position_hz,
-        "VFR_HUD": cfg.position_hz,
+    groups = {
+        2.0: ("HEARTBEAT", "SYS_STATUS", "EXTENDED_SYS_STATE", "ADSB_VEHICLE"),  # status_hz
+        3.0: ("GPS_RAW_INT",),  # gps_hz
+        5.0: ("GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD"),  # position_hz
+        0.2: ("HOME_POSITION",),  # every 5 s whatever the mission
     }
+    want = {kind: round(WINDOW_S * hz) for hz, kinds in groups.items() for kind in kinds}
     for v in fleet.vehicles.values():
-        for kind, hz in want.items():
-            assert seen[(v.sysid, kind)] == round(WINDOW_S * hz), (v.sysid, kind, seen[(v.sysid, kind)])
+        assert {key[1]: n for key, n in seen.items() if key != "bytes" and key[0] == v.sysid} == want, v.sysid
 
 
 def test_set_message_interval_changes_one_link_only():

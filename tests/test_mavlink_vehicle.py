@@ -6,6 +6,7 @@ import math
 import os
 import struct
 
+import pytest
 from test_mavlink_support import (
     GCS_COMPID,
     GCS_SYSID,
@@ -121,6 +122,10 @@ def test_connect_requests_are_answered_and_unknown_commands_unsupported():
     )
     kinds = [m.get_type() for m in msgs]
     assert {"AUTOPILOT_VERSION", "HOME_POSITION", "PARAM_VALUE", "MISSION_COUNT"} <= set(kinds)
+    home = next(m for m in msgs if m.get_type() == "HOME_POSITION")  # the sentinel's: the centre, at its altitude
+    assert (home.latitude, home.longitude) == (round(fleet.flight.frame.ref_lat_deg * 1e7),
+                                               round(fleet.flight.frame.ref_lon_deg * 1e7))
+    assert home.altitude == round(fleet.cfg.sentinel_alt_m * 1000)
     assert _results(msgs) == [
         (link.CMD_REQUEST_MESSAGE, link.RESULT_ACCEPTED),
         (link.CMD_GET_HOME_POSITION, link.RESULT_ACCEPTED),
@@ -231,12 +236,17 @@ def test_ftp_request_gets_a_nak_at_once():
     assert (seq, opcode, size, req_opcode, reply.payload[12]) == (42, 129, 1, 4, 7)  # NAK, unknown command
 
 
-def test_home_position_is_the_searchers_start():
+@pytest.mark.parametrize("ask", ["GET_HOME_POSITION", "REQUEST_MESSAGE"])
+def test_home_position_is_the_searchers_start_at_its_altitude(ask):
     mission, fleet, gcs = make_fleet()
     codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    request = (link.CMD_GET_HOME_POSITION,) if ask == "GET_HOME_POSITION" else (
+        link.CMD_REQUEST_MESSAGE, link.message_id("HOME_POSITION"))
     for i, v in enumerate(fleet.searchers):
-        msgs = _exchange(fleet, gcs, command_long(codec, v.sysid, link.CMD_GET_HOME_POSITION))
+        msgs = _exchange(fleet, gcs, command_long(codec, v.sysid, *request))
+        assert _results(msgs) == [(request[0], link.RESULT_ACCEPTED)]
         home = next(m for m in msgs if m.get_type() == "HOME_POSITION")
+        assert home.altitude == round(mission.jsbsim.altitude_m * 1000)  # mm above mean sea level
         x, y = fleet.flight.frame.to_plane(home.latitude / 1e7, home.longitude / 1e7)
         assert math.hypot(x - fleet.flight.home_xy[i, 0], y - fleet.flight.home_xy[i, 1]) < 1e-3
         assert abs(math.hypot(x, y) - mission.searchers.start_radius_km) < 1e-3

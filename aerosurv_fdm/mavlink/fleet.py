@@ -89,8 +89,9 @@ class Fleet:
 
         def endpoint(sysid: int, link_id: int, home: tuple[float, float], table: params.Table, alt_m: float,
                      guidable: bool) -> VehicleEndpoint:
+            """A vehicle whose home is where it starts: its own position, at the altitude it flies."""
             return VehicleEndpoint(Codec(sysid, 1, key, link_id=link_id), guidable,
-                                   AircraftState(*home, 0.0, 0.0, 0.0), table,
+                                   AircraftState(*home, alt_m, 0.0, 0.0), table,
                                    MissionLists(home, centre, area_m, alt_m), cfg.pilot_sysid)
 
         self.searchers = [
@@ -160,6 +161,10 @@ class Fleet:
             frame = telemetry.heartbeat(v.codec, v.mode)
         elif name == "SYS_STATUS":
             frame = telemetry.sys_status(v.codec)
+        elif name == "EXTENDED_SYS_STATE":
+            frame = telemetry.extended_sys_state(v.codec)
+        elif name == "HOME_POSITION":
+            frame = v.home_position()
         elif name == "ADSB_VEHICLE":
             if "target" not in made:
                 made["target"] = self._target()

@@ -4,7 +4,8 @@ Why: ground stations download mission, fence and rally lists on connect (QGround
 connect waits for all three). A searcher has no route to give: in AUTO the policy flies it, so an
 upload is refused with MAV_MISSION_UNSUPPORTED and a STATUSTEXT saying so. What there is to
 download is true: seq 0 of the mission is home (as on ArduPilot), the fence is the surveillance
-circle as one circular inclusion fence, the rally point is home at cruise altitude.
+circle as one circular inclusion fence, the rally point is home. Home is where the vehicle starts, at
+the altitude it flies (HOME_POSITION says the same), so both carry it as an altitude above mean sea level.
 """
 
 from __future__ import annotations
@@ -45,15 +46,15 @@ class MissionLists:
     """The three lists of one vehicle."""
 
     def __init__(
-        self, home: tuple[float, float], centre: tuple[float, float], area_radius_m: float, cruise_alt_m: float
+        self, home: tuple[float, float], centre: tuple[float, float], area_radius_m: float, home_alt_m: float
     ) -> None:
         self.lists = {
-            mav.MISSION_TYPE_MISSION: [Item(mav.CMD_NAV_WAYPOINT, mav.FRAME_GLOBAL, *home, 0.0)],
+            mav.MISSION_TYPE_MISSION: [Item(mav.CMD_NAV_WAYPOINT, mav.FRAME_GLOBAL, *home, home_alt_m)],
             mav.MISSION_TYPE_FENCE: [
                 Item(mav.CMD_NAV_FENCE_CIRCLE_INCLUSION, mav.FRAME_GLOBAL, *centre, 0.0, param1=area_radius_m)
             ],
             mav.MISSION_TYPE_RALLY: [
-                Item(mav.CMD_NAV_RALLY_POINT, mav.FRAME_GLOBAL_RELATIVE_ALT, *home, cruise_alt_m)
+                Item(mav.CMD_NAV_RALLY_POINT, mav.FRAME_GLOBAL, *home, home_alt_m)
             ],
         }
 

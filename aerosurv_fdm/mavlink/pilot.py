@@ -40,7 +40,8 @@ from aerosurv_fdm.world.base import Outcome, Truth
 from aerosurv_fdm.world.episodes import decision_uniforms
 
 log = logging.getLogger("aerosurv.pilot")
-NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT")  # telemetry the decision does not need
+# telemetry the decision does not need
+NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT", "EXTENDED_SYS_STATE", "HOME_POSITION")
 
 
 class Fix(NamedTuple):

@@ -15,6 +15,7 @@ from aerosurv_fdm.mavlink.config import MavlinkConfig
 
 MAX_HZ = 50.0
 MIN_HZ = 0.01
+HOME_HZ = 0.2  # HOME_POSITION every 5 s, as well as on request: a ground station that joins late learns home
 
 
 class Rate:
@@ -38,7 +39,9 @@ def default_rates(cfg: MavlinkConfig) -> dict[str, float]:
     return {
         "HEARTBEAT": cfg.status_hz,
         "SYS_STATUS": cfg.status_hz,
+        "EXTENDED_SYS_STATE": cfg.status_hz,
         "ADSB_VEHICLE": cfg.status_hz,
+        "HOME_POSITION": HOME_HZ,
         "GPS_RAW_INT": cfg.gps_hz,
         "GLOBAL_POSITION_INT": cfg.position_hz,
         "ATTITUDE": cfg.position_hz,

@@ -104,6 +104,11 @@ def sys_status(codec: Codec) -> bytes:
     )
 
 
+def extended_sys_state(codec: Codec) -> bytes:
+    """In the air: a simulated aircraft is airborne from its first frame to its last (it never lands)."""
+    return codec.encode("EXTENDED_SYS_STATE", vtol_state=mav.VTOL_STATE_UNDEFINED, landed_state=mav.LANDED_STATE_IN_AIR)
+
+
 def gps_raw(codec: Codec, st: AircraftState, time_ms: int) -> bytes:
     return codec.encode(
         "GPS_RAW_INT",

@@ -28,7 +28,9 @@ from aerosurv_fdm.mavlink.telemetry import AircraftState
 HEADING_TYPE_COURSE, HEADING_TYPE_HEADING = 0, 1
 MAX_ORBIT_M = 32767.0  # the largest WP_LOITER_RAD; a go-to's own radius may not exceed it either
 COMPID_AUTOPILOT = 1
-STREAMED_ON_REQUEST = frozenset({"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS"})
+STREAMED_ON_REQUEST = frozenset(
+    {"GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD", "GPS_RAW_INT", "SYS_STATUS", "EXTENDED_SYS_STATE"}
+)
 CMD_GUIDED_CHANGE_HEADING = mav.CMD_GUIDED_CHANGE_HEADING
 COMMAND_ACK = layout("COMMAND_ACK", "command result progress result_param2 target_system target_component")
 MISSION_RESULT = {  # MAV_RESULT of a refused guided go-to -> MAV_MISSION_RESULT
