@@ -30,6 +30,8 @@ from aerosurv_fdm.world.base import Episodes, Truth
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
+    from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
+    from aerosurv_fdm.world.kinematic import KinematicWorld
 
 
 class Flight(Protocol):
@@ -71,26 +73,33 @@ class Flight(Protocol):
     def truth(self) -> Truth: ...
 
 
-class StepFlight:
-    """The kinematic world, one episode, legs interpolated for display."""
+class _WorldFlight:
+    """What both adapters keep of a world: its step and speeds, and per searcher its home, orbit and bank limit."""
 
-    def __init__(self, mission: Mission) -> None:
-        from aerosurv_fdm.world.kinematic import KinematicWorld
-
-        self.world = KinematicWorld(mission)
-        self.frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
+    def __init__(self, mission: Mission, world: KinematicWorld | JsbsimWorld) -> None:
+        self.world = world
         self.dt_s = mission.dt_h * 3600.0
-        self.alt_m = mission.jsbsim.altitude_m
         self.speed_ms = mission.searchers.speed_kmh / 3.6
         self.ufv_speed_ms = mission.ufv.speed_kmh / 3.6
         self.n = mission.searchers.count
-        self.home_xy = self.world.start_xy
+        self.home_xy = world.start_xy
         self.orbits: list[guidance.Orbit | None] = [None] * self.n
         self.bank_deg = [mission.jsbsim.bank_limit_deg] * self.n
 
     @property
     def truth(self) -> Truth:
         return self.world.truth
+
+
+class StepFlight(_WorldFlight):
+    """The kinematic world, one episode, legs interpolated for display."""
+
+    def __init__(self, mission: Mission) -> None:
+        from aerosurv_fdm.world.kinematic import KinematicWorld
+
+        super().__init__(mission, KinematicWorld(mission))
+        self.frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
+        self.alt_m = mission.jsbsim.altitude_m
 
     def reset(self, episode: Episodes) -> Truth:
         truth = self.world.reset(episode)
@@ -230,25 +239,14 @@ def _state(frame: LocalFrame, x: float, y: float, heading: float, alt_m: float, 
     return AircraftState(lat, lon, alt_m, point_true_course(heading, rot), speed_ms)
 
 
-class FineFlight:
+class FineFlight(_WorldFlight):
     """The JSBSim world, one episode, flown one detection sample at a time."""
 
     def __init__(self, mission: Mission) -> None:
         from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
 
-        self.world = JsbsimWorld(mission)
+        super().__init__(mission, JsbsimWorld(mission))
         self.frame = self.world.frame
-        self.dt_s = mission.dt_h * 3600.0
-        self.speed_ms = mission.searchers.speed_kmh / 3.6
-        self.ufv_speed_ms = mission.ufv.speed_kmh / 3.6
-        self.n = mission.searchers.count
-        self.home_xy = self.world.start_xy
-        self.orbits: list[guidance.Orbit | None] = [None] * self.n
-        self.bank_deg = [mission.jsbsim.bank_limit_deg] * self.n
-
-    @property
-    def truth(self) -> Truth:
-        return self.world.truth
 
     def reset(self, episode: Episodes) -> Truth:
         self._t = int(self.world.reset(episode).t[0])
