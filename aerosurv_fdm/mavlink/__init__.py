@@ -1,1 +1,1 @@
-"""MAVLink: vehicle endpoints, the fleet, the pilot client, signing and tlogs (pymavlink only in `constants.py`)."""
+"""MAVLink: vehicle endpoints, the fleet, the pilot client, signing and tlogs (pymavlink only via `constants.py`)."""

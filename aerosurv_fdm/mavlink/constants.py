@@ -120,3 +120,7 @@ def command_name(command: int) -> str:
     """'MAV_CMD_...' name of a command id, or its number."""
     entry = dialect.enums["MAV_CMD"].get(command)
     return entry.name if entry else str(command)
+
+
+# what link.py re-exports: the numbers, the name lookups and the message type (not this module's imports)
+__all__ = [n for n in dict(globals()) if n.isupper() or n in ("Message", "message_id", "message_name", "command_name")]
