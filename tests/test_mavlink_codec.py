@@ -28,6 +28,7 @@ MESSAGES = [
                          param_index=3)),
     ("COMMAND_LONG", dict(target_system=3, target_component=1, command=176, confirmation=1, param1=1.0,
                           param2=15.0, param3=0.0, param4=0.0, param5=0.0, param6=0.0, param7=0.0)),
+    ("EXTENDED_SYS_STATE", dict(vtol_state=0, landed_state=2)),
 ]
 HOT = ("HEARTBEAT", "GLOBAL_POSITION_INT", "ADSB_VEHICLE", "COMMAND_INT", "COMMAND_LONG", "COMMAND_ACK")
 

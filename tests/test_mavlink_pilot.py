@@ -6,7 +6,7 @@ from test_mavlink_support import Clock
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.geodesy import LocalFrame
-from aerosurv_fdm.mavlink import link
+from aerosurv_fdm.mavlink import link, protocol
 from aerosurv_fdm.mavlink.session import make_pilot
 from aerosurv_fdm.policies.baselines import PursuitPolicy
 
@@ -184,3 +184,18 @@ def test_the_fleet_stamps_decision_points_as_multiples_of_the_step_after_the_wra
     msgs = [m for d in theirs.recv() for m in link.Parser().feed(d)]
     stamps = {m.time_boot_ms for m in msgs if m.get_type() == "GLOBAL_POSITION_INT"}
     assert stamps == {3 * 360_000}
+
+
+def test_the_sentinels_announcements_move_the_pilot_to_the_next_episode_and_end_it():
+    pilot, theirs = _pilot()
+    def say(sysid: int, text: str) -> None:
+        theirs.send(link.Codec(sysid, 1).encode("STATUSTEXT", severity=6, text=text.encode(), id=0, chunk_seq=0))
+        pilot.poll()
+
+    text = protocol.encode(protocol.EpisodeEnd(4, "SUCCESS", 9))
+    say(1, text)  # a searcher's copy: the pilot follows the sentinel's only
+    assert (pilot.episode, pilot.outcomes) == (0, [])
+    say(10, text)
+    assert (pilot.episode, pilot.step, pilot.outcomes, pilot.done) == (5, 0, [text], False)
+    say(10, protocol.encode(protocol.RunComplete()))
+    assert pilot.done
