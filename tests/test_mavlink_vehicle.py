@@ -6,6 +6,7 @@ import math
 import os
 import struct
 
+import pytest
 from test_mavlink_support import (
     GCS_COMPID,
     GCS_SYSID,
@@ -121,6 +122,10 @@ def test_connect_requests_are_answered_and_unknown_commands_unsupported():
     )
     kinds = [m.get_type() for m in msgs]
     assert {"AUTOPILOT_VERSION", "HOME_POSITION", "PARAM_VALUE", "MISSION_COUNT"} <= set(kinds)
+    home = next(m for m in msgs if m.get_type() == "HOME_POSITION")  # the sentinel's: the centre, at its altitude
+    assert (home.latitude, home.longitude) == (round(fleet.flight.frame.ref_lat_deg * 1e7),
+                                               round(fleet.flight.frame.ref_lon_deg * 1e7))
+    assert home.altitude == round(fleet.cfg.sentinel_alt_m * 1000)
     assert _results(msgs) == [
         (link.CMD_REQUEST_MESSAGE, link.RESULT_ACCEPTED),
         (link.CMD_GET_HOME_POSITION, link.RESULT_ACCEPTED),
@@ -160,6 +165,7 @@ def test_other_modes_are_refused_with_the_reason_and_counted():
         (modes.FBWA, link.RESULT_FAILED, "stick input"),
         (modes.TAKEOFF, link.RESULT_FAILED, "airborne"),
         (18, link.RESULT_FAILED, "quadplane"),
+        (26, link.RESULT_FAILED, "AUTOLAND refused: the searchers do not land"),
         (99, link.RESULT_DENIED, "no ArduPlane mode 99"),
         (9, link.RESULT_DENIED, "no ArduPlane mode 9"),
         (10.5, link.RESULT_DENIED, "no ArduPlane mode"),
@@ -169,7 +175,22 @@ def test_other_modes_are_refused_with_the_reason_and_counted():
         assert _results(msgs) == [(link.CMD_DO_SET_MODE, result)], mode
         assert any(why in t for t in texts(msgs)), (mode, texts(msgs))
     assert v.mode == MODE_AUTO and v.control.held_by is None
-    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == 8
+    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == 9
+
+
+def test_every_arduplane_mode_is_flown_or_refused_by_its_name():
+    _, fleet, gcs = make_fleet()
+    codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    v = fleet.searchers[0]
+    assert modes.name(modes.AUTOLAND) == "AUTOLAND"
+    for mode in modes.NAMES:
+        msgs = _exchange(fleet, gcs, set_mode(codec, v.sysid, mode))
+        if mode in modes.SUPPORTED:
+            assert _results(msgs) == [(link.CMD_DO_SET_MODE, link.RESULT_ACCEPTED)], mode
+        else:
+            assert _results(msgs) == [(link.CMD_DO_SET_MODE, link.RESULT_FAILED)], mode
+            assert any(t.startswith(f"DO_SET_MODE: {mavutil.mode_mapping_apm[mode]} refused: ") for t in texts(msgs))
+    assert fleet.counters()[f"vehicle{v.sysid}.refused"] == len(modes.NAMES) - len(modes.SUPPORTED)
 
 
 def test_command_table():
@@ -215,12 +236,17 @@ def test_ftp_request_gets_a_nak_at_once():
     assert (seq, opcode, size, req_opcode, reply.payload[12]) == (42, 129, 1, 4, 7)  # NAK, unknown command
 
 
-def test_home_position_is_the_searchers_start():
+@pytest.mark.parametrize("ask", ["GET_HOME_POSITION", "REQUEST_MESSAGE"])
+def test_home_position_is_the_searchers_start_at_its_altitude(ask):
     mission, fleet, gcs = make_fleet()
     codec = link.Codec(GCS_SYSID, GCS_COMPID)
+    request = (link.CMD_GET_HOME_POSITION,) if ask == "GET_HOME_POSITION" else (
+        link.CMD_REQUEST_MESSAGE, link.message_id("HOME_POSITION"))
     for i, v in enumerate(fleet.searchers):
-        msgs = _exchange(fleet, gcs, command_long(codec, v.sysid, link.CMD_GET_HOME_POSITION))
+        msgs = _exchange(fleet, gcs, command_long(codec, v.sysid, *request))
+        assert _results(msgs) == [(request[0], link.RESULT_ACCEPTED)]
         home = next(m for m in msgs if m.get_type() == "HOME_POSITION")
+        assert home.altitude == round(mission.jsbsim.altitude_m * 1000)  # mm above mean sea level
         x, y = fleet.flight.frame.to_plane(home.latitude / 1e7, home.longitude / 1e7)
         assert math.hypot(x - fleet.flight.home_xy[i, 0], y - fleet.flight.home_xy[i, 1]) < 1e-3
         assert abs(math.hypot(x, y) - mission.searchers.start_radius_km) < 1e-3
