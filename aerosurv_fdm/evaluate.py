@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from aerosurv_fdm import parallel
-from aerosurv_fdm.policies import Policy
+from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.backends import make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
@@ -144,6 +144,7 @@ def evaluate(
         try:
             world = make_world()
             truth = world.reset(chunk)
+            start_episodes(policy, np.ones(len(chunk), dtype=bool))
             if on_step:
                 on_step(lo, world, truth, None)
             _record(history, truth, keep)

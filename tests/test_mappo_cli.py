@@ -99,4 +99,5 @@ def test_run_trains_the_missions_learner(tmp_path, capsys):
                  *_sets("training.learner=mappo", *TINY)]) == 0
     r = _json_tail(capsys.readouterr().out)
     assert r["training"]["learner"] == "mappo" and r["training"]["episodes"] == 128
-    assert set(r["evaluation"]) == {"trained", "random", "pursuit", "intercept"} and len(r["jsbsim"]["outcomes"]) == 1
+    assert set(r["evaluation"]) == {"trained", "random", "pursuit", "intercept", "encircle"}
+    assert len(r["jsbsim"]["outcomes"]) == 1

@@ -29,7 +29,7 @@ from aerosurv_fdm.geodesy import LocalFrame, point_plane_heading
 from aerosurv_fdm.mavlink import link, modes, telemetry
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.fleet import RUN_COMPLETE
-from aerosurv_fdm.policies import Policy
+from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome, Truth
 from aerosurv_fdm.world.episodes import decision_uniforms
@@ -297,6 +297,8 @@ class Pilot:
         states = self.sentinel.observe(self._picture(fixes, ufv))
         self._counters[:] = self.episode, self.step
         uniforms = decision_uniforms(self.seed, self._counters[:1], self._counters[1:], len(self.ids))
+        if self.step == 0:
+            start_episodes(self.policy, np.ones(1, dtype=bool))
         actions = np.asarray(self.policy.act(states, uniforms))[0].tolist()
         self.step += 1
         self.stats["decisions"] += 1

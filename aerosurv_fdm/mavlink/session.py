@@ -20,7 +20,7 @@ from aerosurv_fdm.mavlink.fleet import Fleet
 from aerosurv_fdm.mavlink.flight import Flight, make_flight
 from aerosurv_fdm.mavlink.pilot import Pilot
 from aerosurv_fdm.mavlink.tlog import TlogWriter
-from aerosurv_fdm.policies import Policy
+from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
@@ -115,6 +115,8 @@ def fly(
         def act() -> np.ndarray:
             tr = flight.truth
             uniforms = decision_uniforms(seed, np.array([e]), tr.t, tr.searcher_heading.shape[1])
+            if tr.t[0] == 0:
+                start_episodes(policy, np.ones(1, dtype=bool))
             return np.asarray(policy.act(sentinel.observe(tr), uniforms))
 
         outcomes, steps, final_xy = [], [], []

@@ -1,4 +1,4 @@
-"""Baseline policies: random, pursuit and intercept.
+"""Baseline policies: random, pursuit and intercept (and the registry with encircle, policies/encircle.py).
 
 Why: they bound what learning must beat, and they read only the sentinel's states (as a
 learned policy does), converted back to geometry in the host searcher's own frame.
@@ -8,33 +8,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 
+from aerosurv_fdm.policies.encircle import EncirclePolicy
+from aerosurv_fdm.policies.geometry import closest_action, intercept_time, lead_point
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.physics import wrap
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
-
-@numba.njit(cache=True)
-def _closest(bearing: np.ndarray, deltas: np.ndarray, out: np.ndarray) -> None:
-    for k in range(bearing.size):
-        best, best_err = 0, 10.0
-        for a in range(deltas.size):
-            err = abs(wrap(bearing[k] - deltas[a]))
-            if err < best_err:
-                best, best_err = a, err
-        out[k] = best
-
-
-def closest_action(bearing: np.ndarray, deltas: np.ndarray) -> np.ndarray:
-    """The action whose new heading is closest to `bearing` (rad, relative to the host's heading)."""
-    flat = np.ascontiguousarray(bearing, dtype=float).reshape(-1)
-    out = np.empty(flat.size, dtype=np.int64)
-    _closest(flat, deltas, out)
-    return out.reshape(np.shape(bearing))
+__all__ = ["BASELINES", "InterceptPolicy", "PursuitPolicy", "RandomPolicy", "closest_action", "intercept_time"]
 
 
 class RandomPolicy:
@@ -77,27 +60,8 @@ class InterceptPolicy:
         d, theta, phi = self.sentinel.geometry(states)
         px, py = d * np.cos(theta), d * np.sin(theta)  # UFV relative to the host, host heading = +x
         vx, vy = self.v_u * np.cos(phi), self.v_u * np.sin(phi)
-        tau = intercept_time(px, py, vx, vy, self.v_s, self.r)
-        ray = np.maximum(0.0, -(px * vx + py * vy) / (self.v_u**2))
-        tau = np.where(np.isnan(tau), ray, tau)
-        aim = np.arctan2(py + vy * tau, px + vx * tau)
-        return closest_action(aim, self.deltas)
+        return closest_action(lead_point(px, py, vx, vy, self.v_u, self.v_s, self.r), self.deltas)
 
 
-def intercept_time(px: np.ndarray, py: np.ndarray, vx: np.ndarray, vy: np.ndarray, v_s: float, r: float) -> np.ndarray:
-    """Smallest non-negative root of |p + v tau| = v_s tau + r (NaN where none exists); float arrays, broadcast."""
-    a = vx * vx + vy * vy - v_s * v_s
-    b = 2.0 * (px * vx + py * vy - v_s * r)
-    c = px * px + py * py - r * r
-    with np.errstate(invalid="ignore", divide="ignore"):
-        disc = b * b - 4 * a * c
-        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        lin = np.where(b != 0, -c / b, np.nan)  # a == 0: equal speeds
-        r1 = np.where(a != 0, (-b - sq) / (2 * a), lin)
-        r2 = np.where(a != 0, (-b + sq) / (2 * a), lin)
-    lo, hi = np.fmin(r1, r2), np.fmax(r1, r2)
-    tau = np.where(lo >= 0, lo, np.where(hi >= 0, hi, np.nan))
-    return np.where(c <= 0, 0.0, tau)
-
-
-BASELINES = {"random": RandomPolicy, "pursuit": PursuitPolicy, "intercept": InterceptPolicy}
+BASELINES = {"random": RandomPolicy, "pursuit": PursuitPolicy, "intercept": InterceptPolicy,
+             "encircle": EncirclePolicy}

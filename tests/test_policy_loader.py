@@ -1,0 +1,129 @@
+"""`--policy package.module:Name`: a user's policy loads, plays and is reset per episode; a bad spec is one line."""
+
+from __future__ import annotations
+
+import json
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from aerosurv_fdm import api
+from aerosurv_fdm.cli import main
+from aerosurv_fdm.mission import load
+from aerosurv_fdm.policies import resolve, user
+
+USER_MODULE = '''
+import numpy as np
+
+class Straight:
+    """Never turns: action 2 is a zero heading change in the default action set."""
+
+    def __init__(self, mission):
+        self.n = mission.searchers.count
+
+    def act(self, states, uniforms):
+        return np.full(states.shape[:2], 2, dtype=np.int64)
+
+
+class Counting:
+    """Remembers how many decisions each row of the batch has taken since its episode began."""
+
+    resets = []
+    steps_at_reset = []
+
+    def __init__(self, mission):
+        self.steps = None
+
+    def reset(self, starting):
+        Counting.resets.append(len(starting))
+        if self.steps is not None:
+            Counting.steps_at_reset.append(self.steps.copy())
+        self.steps = np.zeros(len(starting), dtype=np.int64)
+
+    def act(self, states, uniforms):
+        self.steps += 1
+        return np.full(states.shape[:2], 2, dtype=np.int64)
+
+
+def make_straight(mission):
+    return Straight(mission)
+
+
+NOT_A_CLASS = 3
+
+
+class NoAct:
+    def __init__(self, mission):
+        pass
+'''
+
+
+@pytest.fixture
+def user_module(tmp_path, monkeypatch):
+    """A module `my_rules` in a fresh folder that is the current one (found there, as a user's script)."""
+    name = f"my_rules_{tmp_path.name.replace('-', '_')}"
+    (tmp_path / f"{name}.py").write_text(textwrap.dedent(USER_MODULE), encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", str(tmp_path))])
+    yield name
+    sys.modules.pop(name, None)
+
+
+def _tail(out: str) -> dict:
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def test_user_class_and_factory_run_via_evaluate(user_module, capsys):
+    rates = []
+    for name in ("Straight", "make_straight"):
+        assert main(["evaluate", "smoke", "--policy", f"{user_module}:{name}", "--episodes", "200", "--seed", "3",
+                     "--json", "--quiet"]) == 0
+        r = _tail(capsys.readouterr().out)
+        assert r["policy"] == f"{user_module}:{name}" and r["episodes"] == 200
+        rates.append((r["success_rate"], r["reached_rate"], r["mean_steps"]))
+    assert rates[0] == rates[1]  # the same rule through a class and a factory
+    mission = load("smoke")
+    straight = api.evaluate_policy(mission, resolve.make_policy(f"{user_module}:Straight", mission), episodes=200,
+                                   seed=3)
+    assert straight.success_rate == rates[0][0]
+
+
+def test_memory_policy_is_reset_when_episodes_begin(user_module):
+    mission = load("smoke")
+    policy = resolve.make_policy(f"{user_module}:Counting", mission)
+    cls = type(policy)
+    cls.resets.clear()
+    cls.steps_at_reset.clear()
+    api.evaluate_policy(mission, policy, episodes=50, seed=4)
+    api.evaluate_policy(mission, policy, episodes=30, seed=4)
+    assert cls.resets == [50, 30]  # one call per batch start, one row per episode starting
+    assert cls.steps_at_reset[0].shape == (50,) and cls.steps_at_reset[0].max() >= 1  # it had counted; now zero
+    assert (policy.steps >= 1).all() and policy.steps.shape == (30,)
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("no_such_module_xyz:Thing", "no module named 'no_such_module_xyz'"),
+    ("{mod}:Missing", "has no 'Missing'"),
+    ("{mod}:NOT_A_CLASS", "is not a class or factory"),
+    ("{mod}:NoAct", "not a policy"),
+    ("nonsense", "not a baseline"),
+])
+def test_bad_spec_is_one_line_and_exit_2(user_module, capsys, spec, words):
+    spec = spec.format(mod=user_module)
+    assert main(["evaluate", "smoke", "--policy", spec, "--episodes", "5", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_spec_shape():
+    assert user.is_spec("pkg.mod:Name") and user.is_spec("mod:Outer.make")
+    assert not user.is_spec("C:/runs/x") and not user.is_spec("runs/a:b") and not user.is_spec("mod:")
+
+
+def test_entry_point_names_resolve(monkeypatch, user_module):
+    monkeypatch.setattr(resolve, "installed", lambda: {"straight": f"{user_module}:Straight"})
+    mission = load("smoke")
+    policy = resolve.make_policy("straight", mission)
+    assert (policy.act(np.zeros((2, mission.searchers.count, 3)), None) == 2).all()
