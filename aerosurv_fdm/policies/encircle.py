@@ -1,10 +1,11 @@
-"""Encircle: a cooperative, memoryless classical team (ring on the predicted path, then a lead-point attack).
+"""Encircle: a cooperative, memoryless classical team (a net across the predicted path, then a lead-point attack).
 
-Why: where the UFV truly evades, a lone lead point only scares it away; a team that closes a ring
-around a point of its path, so that fleeing one searcher brings it to another, is the yardstick a
-learned team must beat. Every searcher rebuilds the whole picture from its own state (the UFV and,
-in condition 2, its teammates relative to itself) and the mission's published constants (speeds,
-detection radius, force law), so all of them compute the same plan and each flies its own part.
+Why: where the UFV truly evades, a lone lead point only scares it away (out of the area, mostly); a team
+that spreads across the UFV's path out of its reach and closes in only once the UFV has flown in between
+them, so that fleeing one searcher brings it to another, is the yardstick a learned team must beat.
+Every searcher rebuilds the whole picture from its own state (the UFV and, in condition 2, its teammates
+relative to itself) and the mission's published constants (speeds, detection radius, force law), so all
+of them compute the same plan and each flies its own part. docs/baselines.md draws the geometry.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ if TYPE_CHECKING:
 
 def team_picture(states: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """From states (B, n, k): UFV position p (B, n, 2) and heading u (B, n, 2), and the team's positions
-    (B, n, m, 2), host first, then its teammates in the sentinel's cyclic order; all in the host's frame."""
+    (B, n, m, 2), host first (at the origin), then its teammates in the sentinel's cyclic order; all in
+    the host's frame (host heading = +x). In condition 1 the team is the host alone."""
     d, theta = states[..., 0] * scale, states[..., 1] * 2 * np.pi - np.pi
     phi = states[..., 2] * 2 * np.pi - np.pi
     p = np.stack([d * np.cos(theta), d * np.sin(theta)], axis=-1)
@@ -31,13 +33,13 @@ def team_picture(states: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarr
     others = (states.shape[-1] - 3) // 2
     dj = states[..., 3:3 + 2 * others:2] * scale
     tj = states[..., 4:4 + 2 * others:2] * 2 * np.pi - np.pi
-    team = np.concatenate([np.zeros(d.shape + (1, 2)),
-                           np.stack([dj * np.cos(tj), dj * np.sin(tj)], axis=-1)], axis=-2)
+    team = np.concatenate([np.zeros(d.shape + (1, 2)), np.stack([dj * np.cos(tj), dj * np.sin(tj)], axis=-1)],
+                          axis=-2)
     return p, u, team
 
 
-def repulsion(at: np.ndarray, team: np.ndarray, law: tuple) -> np.ndarray:
-    """F_r (B, n, 2) of Eq. 7 at the points `at` (B, n, 2) from the searchers `team` (B, n, m, 2)."""
+def repulsion(at: np.ndarray, team: np.ndarray, law: tuple[float, float, float, float]) -> np.ndarray:
+    """F_r of Eq. 7 (B, n, 2) at the points `at` (B, n, 2) from the searchers `team` (B, n, m, 2)."""
     _, a2, b2, dth2 = law
     rel = at[..., None, :] - team
     dist = np.maximum(np.linalg.norm(rel, axis=-1), 1e-9)
@@ -45,19 +47,22 @@ def repulsion(at: np.ndarray, team: np.ndarray, law: tuple) -> np.ndarray:
     return np.sum((mag / dist)[..., None] * rel, axis=-2)
 
 
-def destination_bearing(p: np.ndarray, u: np.ndarray, team: np.ndarray, step: float, law: tuple,
-                        sign: int = 1) -> np.ndarray:
+def destination_bearing(p: np.ndarray, u: np.ndarray, team: np.ndarray, step: float,
+                        law: tuple[float, float, float, float]) -> np.ndarray:
     """Unit vector (B, n, 2) toward the UFV's destination, read back from its heading and the force law.
 
-    Its heading is the direction of F_a + F_r at its previous position; F_r is known from the team's
-    positions, |F_a| from the law, so F_a = lambda u - F_r with the root lambda > 0 that puts F_a most
-    ahead. Where no root exists (repulsion beyond the law's reach), the heading itself.
+    Its heading u is the direction of F_a + F_r at its previous position p - step u; F_r is known from
+    the team's positions and |F_a| from the law, so F_a = lambda u - F_r: a quadratic in lambda. Where
+    the repulsion is stronger than the attraction it has two positive roots (or none), and the smaller
+    is taken; where it is weaker (one positive root) and where there is none, the heading itself is
+    kept: the UFV goes where it heads. Both choices measured best (docs/baselines.md).
     """
     fa = law[0]
     fr = repulsion(p - step * u, team, law)
     ufr = np.sum(u * fr, axis=-1)
     disc = ufr**2 - np.sum(fr * fr, axis=-1) + fa**2
-    lam = ufr + sign * np.sqrt(np.maximum(disc, 0.0))
+    root = np.sqrt(np.maximum(disc, 0.0))
+    lam = ufr - root
     e = lam[..., None] * u - fr
     norm = np.linalg.norm(e, axis=-1, keepdims=True)
     ok = (disc >= 0)[..., None] & (norm > 1e-9) & (lam[..., None] > 0)
@@ -65,28 +70,32 @@ def destination_bearing(p: np.ndarray, u: np.ndarray, team: np.ndarray, step: fl
 
 
 def largest_gap(p: np.ndarray, team: np.ndarray) -> np.ndarray:
-    """The widest angle (rad) between neighbouring searchers' bearings as seen from the UFV: below pi
-    the UFV is inside the team's convex hull, every way out passes near someone."""
+    """The widest angle (rad) between neighbouring searchers' bearings as seen from the UFV (2 pi for one
+    searcher): the smaller it is, the more sides the UFV has searchers on."""
     rel = team - p[..., None, :]
     ang = np.sort(np.arctan2(rel[..., 1], rel[..., 0]), axis=-1)
-    gaps = np.diff(ang, axis=-1, append=ang[..., :1] + 2 * np.pi)
-    return gaps.max(axis=-1)
+    return np.diff(ang, axis=-1, append=ang[..., :1] + 2 * np.pi).max(axis=-1)
 
 
 class EncirclePolicy:
-    """Stand off on a ring about a point of the UFV's predicted path; close in from all sides once it is inside.
+    """Hold a net across the UFV's predicted path, out of its reach; attack from all sides once it is inside.
 
-    Ring: slots at radius `ring_km` about a centre C on the path, spread over +-`spread_deg` about the path
-    direction, matched to the searchers by their order of angle about C. C is where the team's centroid
-    projects onto the path (less the slots' own mean offset, so it does not creep), at least `ahead_km`
-    ahead of the UFV. Attack (intercept's lead point) when the UFV is inside the team (largest gap of
-    bearings below `gap_deg`), when the host is within `attack_km`, or always where the force law cannot
-    turn the UFV (attraction above the sum of every searcher's strongest repulsion).
+    Net: slots at `ring_km` about a centre C on the predicted path (the destination bearing read back from
+    the force law), spread over +-`spread_deg` about the path direction and turned by `lean_deg` toward
+    the team's side of the path, one per searcher, matched by the searchers' order of angle about C. C is
+    where the team's centroid projects onto the path, less the slots' own mean offset (so C does not creep
+    ahead as the team moves onto its slots), and at least `ahead_km` ahead of the UFV. The slots lie far
+    out, so the team flies across the path but keeps away from the UFV: a lone searcher that comes near an
+    evading UFV pushes it out of the area.
+    Attack (intercept's lead point): every searcher once the UFV has searchers on all sides (largest gap of
+    their bearings from the UFV below `gap_deg`), and a searcher within `attack_km` of it. Everyone flies
+    intercept where the force law cannot turn the UFV (attraction above the whole team's strongest
+    repulsion: a straight lead point is then what geometry allows) and in condition 1 (no teammates in the
+    state to build a net from). Any team size.
     """
 
-    def __init__(self, mission: Mission, spread_deg: float = 120.0, ring_km: float = 150.0, ahead_km: float = 60.0,
-                 attack_km: float = 80.0, gap_deg: float = 180.0, near_km: float = 1e9, standoff_km: float = 0.0,
-                 ambiguous: int = 1, predict: bool = False) -> None:
+    def __init__(self, mission: Mission, spread_deg: float = 90.0, lean_deg: float = 45.0, ring_km: float = 300.0,
+                 ahead_km: float = 60.0, attack_km: float = 80.0, gap_deg: float = 240.0) -> None:
         self.sentinel = Sentinel.for_mission(mission)
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         u = mission.ufv
@@ -94,37 +103,34 @@ class EncirclePolicy:
         self.step = u.speed_kmh * mission.dt_h
         fa = u.a1 * u.dth1_km + u.b1 if u.far_field == "continuous" else u.b1
         self.law = (fa, u.a2, u.b2, u.dth2_km)
-        self.evades = fa < u.b2 * mission.searchers.count
-        self.spread, self.ring, self.ahead = math.radians(spread_deg), ring_km, ahead_km
-        self.attack, self.gap = attack_km, math.radians(gap_deg)
-        self.near, self.standoff, self.ambiguous, self.predict = near_km, standoff_km, ambiguous, predict
+        # the net needs a UFV the team can turn, and teammates in the state (condition 2) to build it from
+        self.net = fa < u.b2 * mission.searchers.count and self.sentinel.size > 3
+        self.spread, self.lean = math.radians(spread_deg), math.radians(lean_deg)
+        self.ring, self.ahead, self.attack, self.gap = ring_km, ahead_km, attack_km, math.radians(gap_deg)
 
     def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
         p, u, team = team_picture(states, self.sentinel.scale)
-        if not self.evades:
-            v = self.v_u * u
-            return closest_action(lead_point(p[..., 0], p[..., 1], v[..., 0], v[..., 1], self.v_u, self.v_s, self.r),
-                                  self.deltas)
-        e = destination_bearing(p, u, team, self.step, self.law, self.ambiguous)
-        if self.predict:
-            f = self.law[0] * e + repulsion(p, team, self.law)
-            u = f / np.maximum(np.linalg.norm(f, axis=-1, keepdims=True), 1e-9)
         v = self.v_u * u
         attack_aim = lead_point(p[..., 0], p[..., 1], v[..., 0], v[..., 1], self.v_u, self.v_s, self.r)
+        if not self.net:
+            return closest_action(attack_aim, self.deltas)
+        target = self.slots(p, u, team)
+        net_aim = np.arctan2(target[..., 1], target[..., 0])
+        attack = (np.linalg.norm(p, axis=-1) < self.attack) | (largest_gap(p, team) < self.gap)
+        return closest_action(np.where(attack, attack_aim, net_aim), self.deltas)
+
+    def slots(self, p: np.ndarray, u: np.ndarray, team: np.ndarray) -> np.ndarray:
+        """The host's slot of the net (B, n, 2), host frame."""
+        e = destination_bearing(p, u, team, self.step, self.law)
         m = team.shape[-2]
         slot = np.linspace(-self.spread, self.spread, m) if m > 1 else np.zeros(1)
-        along = np.sum((team.mean(axis=-2) - p) * e, axis=-1) - self.ring * np.cos(slot).mean()
+        g = team.mean(axis=-2) - p
+        along = np.sum(g * e, axis=-1) - self.ring * np.cos(slot).mean()
         centre = p + np.maximum(along, self.ahead)[..., None] * e
         psi = np.arctan2(e[..., 1], e[..., 0])
+        side = np.sign(e[..., 0] * g[..., 1] - e[..., 1] * g[..., 0])  # +1: the team is left of the path
         rel = team - centre[..., None, :]
-        rel_angle = np.angle(np.exp(1j * (np.arctan2(rel[..., 1], rel[..., 0]) - psi[..., None])))
-        rank = np.argsort(np.argsort(rel_angle, axis=-1), axis=-1)[..., 0]  # the host's place in the order
-        mine = psi + slot[rank]
-        target = centre + self.ring * np.stack([np.cos(mine), np.sin(mine)], axis=-1)
-        ring_aim = np.arctan2(target[..., 1], target[..., 0])
-        dist = np.linalg.norm(p, axis=-1)
-        nearest = np.linalg.norm(team - p[..., None, :], axis=-1).min(axis=-1)
-        attack = (dist < self.attack) | ((largest_gap(p, team) < self.gap) & (nearest < self.near))
-        retreat = ~attack & (dist < self.standoff)
-        ring_aim = np.where(retreat, np.arctan2(-p[..., 1], -p[..., 0]), ring_aim)
-        return closest_action(np.where(attack, attack_aim, ring_aim), self.deltas)
+        about = np.angle(np.exp(1j * (np.arctan2(rel[..., 1], rel[..., 0]) - psi[..., None])))
+        rank = np.argsort(np.argsort(about, axis=-1), axis=-1)[..., 0]  # the host's place in that order
+        mine = psi + slot[rank] + side * self.lean
+        return centre + self.ring * np.stack([np.cos(mine), np.sin(mine)], axis=-1)
