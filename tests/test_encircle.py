@@ -66,7 +66,7 @@ def test_every_searcher_computes_the_same_net():
     live = truth.running
     states = sentinel.observe(truth)
     p, u, team = team_picture(states, sentinel.scale)
-    local = policy.slots(p, u, team)  # each host's own slot, in its frame
+    _, local = policy.slots(p, u, team)  # each host's own slot, in its frame
     h = truth.searcher_heading
     world = truth.searcher_xy + np.stack([np.cos(h) * local[..., 0] - np.sin(h) * local[..., 1],
                                           np.sin(h) * local[..., 0] + np.cos(h) * local[..., 1]], axis=-1)

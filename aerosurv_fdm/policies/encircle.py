@@ -114,13 +114,13 @@ class EncirclePolicy:
         attack_aim = lead_point(p[..., 0], p[..., 1], v[..., 0], v[..., 1], self.v_u, self.v_s, self.r)
         if not self.net:
             return closest_action(attack_aim, self.deltas)
-        target = self.slots(p, u, team)
+        _, target = self.slots(p, u, team)
         net_aim = np.arctan2(target[..., 1], target[..., 0])
         attack = (np.linalg.norm(p, axis=-1) < self.attack) | (largest_gap(p, team) < self.gap)
         return closest_action(np.where(attack, attack_aim, net_aim), self.deltas)
 
-    def slots(self, p: np.ndarray, u: np.ndarray, team: np.ndarray) -> np.ndarray:
-        """The host's slot of the net (B, n, 2), host frame."""
+    def slots(self, p: np.ndarray, u: np.ndarray, team: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The net's centre C and the host's slot (both (B, n, 2), host frame)."""
         e = destination_bearing(p, u, team, self.step, self.law)
         m = team.shape[-2]
         slot = np.linspace(-self.spread, self.spread, m) if m > 1 else np.zeros(1)
@@ -133,4 +133,4 @@ class EncirclePolicy:
         about = np.angle(np.exp(1j * (np.arctan2(rel[..., 1], rel[..., 0]) - psi[..., None])))
         rank = np.argsort(np.argsort(about, axis=-1), axis=-1)[..., 0]  # the host's place in that order
         mine = psi + slot[rank] + side * self.lean
-        return centre + self.ring * np.stack([np.cos(mine), np.sin(mine)], axis=-1)
+        return centre, centre + self.ring * np.stack([np.cos(mine), np.sin(mine)], axis=-1)
