@@ -21,15 +21,18 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from aerosurv_fdm.mission import load  # noqa: E402
+from aerosurv_fdm.mission import Mission, load  # noqa: E402
 from aerosurv_fdm.plots import SEARCHER_COLOURS, draw_area, plt  # noqa: E402
 from aerosurv_fdm.policies.encircle import EncirclePolicy, destination_bearing, largest_gap, team_picture  # noqa: E402
 from aerosurv_fdm.sentinel import Sentinel  # noqa: E402
+from aerosurv_fdm.world.base import Episodes, Truth  # noqa: E402
 from aerosurv_fdm.world.episodes import draw_episodes, rng  # noqa: E402
 from aerosurv_fdm.world.kinematic import KinematicWorld  # noqa: E402
 
+Frame = dict[str, np.ndarray]  # one decision's truth of the whole batch
 
-def fly(mission, policy, episodes):
+
+def fly(mission: Mission, policy: EncirclePolicy, episodes: Episodes) -> list[Frame]:
     """Every decision's truth of a batch of episodes (a list, index = step)."""
     world, sentinel = KinematicWorld(mission), Sentinel.for_mission(mission)
     truth = world.reset(episodes)
@@ -40,7 +43,7 @@ def fly(mission, policy, episodes):
     return frames
 
 
-def _copy(truth):
+def _copy(truth: Truth) -> Frame:
     return {"s": truth.searcher_xy.copy(), "h": truth.searcher_heading.copy(), "u": truth.ufv_xy.copy(),
             "uh": truth.ufv_heading.copy(), "out": truth.outcome.copy(), "dest": truth.dest_xy.copy(),
             "entry": truth.entry_xy.copy(), "t": truth.t.copy()}
@@ -51,7 +54,7 @@ def to_world(local: np.ndarray, xy: np.ndarray, heading: float) -> np.ndarray:
     return xy + np.array([c * local[0] - s * local[1], s * local[0] + c * local[1]])
 
 
-def pick(frames, episodes) -> int:
+def pick(frames: list[Frame], episodes: Episodes) -> int:
     """The first success whose entry and destination are at least 120 deg apart."""
     final = frames[-1]["out"]
     apart = np.abs(np.angle(np.exp(1j * (episodes.dest_angle - episodes.entry_angle))))
@@ -84,15 +87,14 @@ def main() -> int:
     return 0
 
 
-def _states(sentinel, f, e):
-    from aerosurv_fdm.world.base import Truth
-
+def _states(sentinel: Sentinel, f: Frame, e: int) -> np.ndarray:
     truth = Truth(f["s"][e:e + 1], f["h"][e:e + 1], f["u"][e:e + 1], f["uh"][e:e + 1], f["dest"][e:e + 1],
                   f["entry"][e:e + 1], f["t"][e:e + 1], np.zeros(1, np.int8), 300.0)
     return sentinel.observe(truth)
 
 
-def _plan(ax, mission, policy, sentinel, frames, e, k) -> int | None:
+def _plan(ax: plt.Axes, mission: Mission, policy: EncirclePolicy, sentinel: Sentinel, frames: list[Frame], e: int,
+          k: int) -> int | None:
     f = frames[k]
     states = _states(sentinel, f, e)
     p, u, team = team_picture(states, sentinel.scale)
@@ -128,7 +130,7 @@ def _plan(ax, mission, policy, sentinel, frames, e, k) -> int | None:
     return None
 
 
-def _episode(ax, mission, frames, e, steps, attack_step) -> None:
+def _episode(ax: plt.Axes, mission: Mission, frames: list[Frame], e: int, steps: int, attack_step: int | None) -> None:
     f0 = frames[0]
     draw_area(ax, mission.area.radius_km, f0["entry"][e], f0["dest"][e])
     track = np.stack([g["s"][e] for g in frames[:steps + 1]])
