@@ -127,3 +127,17 @@ def test_entry_point_names_resolve(monkeypatch, user_module):
     mission = load("smoke")
     policy = resolve.make_policy("straight", mission)
     assert (policy.act(np.zeros((2, mission.searchers.count, 3)), None) == 2).all()
+
+
+@pytest.mark.parametrize("guidance", ["direct", "mavlink"])
+def test_mavlink_flights_reset_a_memory_policy_per_episode(user_module, guidance):
+    from aerosurv_fdm.mavlink.session import FlyOptions, fly
+
+    mission = load("smoke")
+    policy = resolve.make_policy(f"{user_module}:Counting", mission)
+    cls = type(policy)
+    cls.resets.clear()
+    cls.steps_at_reset.clear()
+    summary = fly(mission, policy, FlyOptions(guidance=guidance), 3, seed=2, backend="kinematic")
+    assert cls.resets == [1, 1, 1]  # before each episode's first decision, one row
+    assert [int(s[0]) for s in cls.steps_at_reset] == list(summary["steps"][:2])  # it had counted the last one

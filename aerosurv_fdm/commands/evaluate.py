@@ -32,7 +32,8 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate a policy on seeded episodes")
     add_mission_argument(p)
-    p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
+    p.add_argument("--policy", required=True,
+                   help="random | pursuit | intercept | encircle | RUN_DIR | CHECKPOINT | module:Name (baselines.md)")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--backend", choices=BACKENDS, default="kinematic")
     p.add_argument("--plot-episodes", type=non_negative_int, default=0, metavar="K",

@@ -44,7 +44,8 @@ CSV_FIELDS = ("t_s", "lat_deg", "lon_deg", "alt_m", "tas_ms", "track_true_deg", 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("fly", help="fly episodes in JSBSim: per-searcher CSV logs, JSBSim-vs-kinematic PNGs")
     add_mission_argument(p)
-    p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
+    p.add_argument("--policy", required=True,
+                   help="random | pursuit | intercept | encircle | RUN_DIR | CHECKPOINT | module:Name (baselines.md)")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument("--out", type=out_folder, default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1)

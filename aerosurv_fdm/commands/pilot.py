@@ -23,7 +23,8 @@ from aerosurv_fdm.policies.resolve import make_policy
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("pilot", help="fly a MAVLink fleet with a policy, from telemetry alone")
     add_mission_argument(p)
-    p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
+    p.add_argument("--policy", required=True,
+                   help="random | pursuit | intercept | encircle | RUN_DIR | CHECKPOINT | module:Name (baselines.md)")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
     p.add_argument(
         "--link",
