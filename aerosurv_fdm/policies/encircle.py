@@ -55,7 +55,8 @@ def destination_bearing(p: np.ndarray, u: np.ndarray, team: np.ndarray, step: fl
     the team's positions and |F_a| from the law, so F_a = lambda u - F_r: a quadratic in lambda. Where
     the repulsion is stronger than the attraction it has two positive roots (or none), and the smaller
     is taken; where it is weaker (one positive root) and where there is none, the heading itself is
-    kept: the UFV goes where it heads. Both choices measured best (docs/baselines.md).
+    kept: the UFV goes where it heads. Both choices were the better ones on the tuning episodes (seed 5):
+    the larger root, or the corrected bearing where the repulsion is weak, caught fewer UFVs.
     """
     fa = law[0]
     fr = repulsion(p - step * u, team, law)
