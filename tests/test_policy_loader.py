@@ -122,11 +122,18 @@ def test_spec_shape():
     assert not user.is_spec("C:/runs/x") and not user.is_spec("runs/a:b") and not user.is_spec("mod:")
 
 
-def test_entry_point_names_resolve(monkeypatch, user_module):
-    monkeypatch.setattr(resolve, "installed", lambda: {"straight": f"{user_module}:Straight"})
+def test_entry_point_names_resolve(monkeypatch, tmp_path, user_module):
+    """An installed distribution (its dist-info on sys.path) publishing a policy under the group."""
+    info = tmp_path / "my_rules_dist-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-rules-dist\nVersion: 0.1\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text(f"[{user.GROUP}]\nstraight = {user_module}:Straight\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert user.installed()["straight"] == f"{user_module}:Straight"
     mission = load("smoke")
     policy = resolve.make_policy("straight", mission)
     assert (policy.act(np.zeros((2, mission.searchers.count, 3)), None) == 2).all()
+    assert main(["evaluate", "smoke", "--policy", "straight", "--episodes", "20", "--json", "--quiet"]) == 0
 
 
 @pytest.mark.parametrize("guidance", ["direct", "mavlink"])
