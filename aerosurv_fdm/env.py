@@ -1,4 +1,4 @@
-"""The surveillance task as a PettingZoo parallel environment: one agent per searcher.
+"""The surveillance task as a PettingZoo environment (parallel, or AEC by `aec_env`): one agent per searcher.
 
 Why: an RL library should train on exactly the world the rest of the project uses, with the
 standard interface instead of hand-wiring mission, world, episodes, sentinel and rewards. Each
@@ -11,22 +11,34 @@ JSBSim aircraft fails (a `FlightError`: the episode cannot go on, but the task d
 info then holds outcome "flight_error" and the message, and the rewards are 0). All searchers end
 together.
 
-Episodes are drawn as `aerosurv evaluate` draws them: `reset(seed=s)` starts the stream of seed s
-(the first reset without a seed starts the mission's), and every later `reset()` takes the next
-episode of that stream, so episode k after `reset(seed=s)` is episode k of `evaluate --seed s`.
+Episodes are drawn as `aerosurv evaluate` draws them: `reset(seed=s)` starts the stream of seed s, and
+every later `reset()` takes the next episode of that stream, so episode k after `reset(seed=s)` is
+episode k of `evaluate --seed s`. The first reset without a seed starts the env's own stream, which no
+training run and no default evaluation draws from (docs/seeds.md): env copy k draws from
+`seeds.env_copy(mission.seed, k)`. Copy numbers are the env's `copy` argument, else 0, 1, ... in the
+order envs are made in a process; a copy made by pickling or deepcopy (as SuperSuit's and gymnasium's
+vector wrappers make theirs, also in forked worker processes) is a fresh env with a stream of its own,
+so vectorised copies that are not seeded one by one never replay each other's episodes.
+
+Observations are float64 by default (the sentinel's precision); `dtype="float32"` gives what most
+RL libraries store.
 """
 
 from __future__ import annotations
 
+import itertools
+import multiprocessing
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm.evaluate import Trajectory
+from aerosurv_fdm import seeds
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.results import Trajectory
 from aerosurv_fdm.sentinel import Sentinel, observe_into
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.backends import BACKENDS, make_world
@@ -35,16 +47,43 @@ from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
 
 RENDER_MODES = ("rgb_array",)
+DTYPES = ("float64", "float32")
+_made = itertools.count()  # envs made in this process: the default copy numbers
 
 
 def parallel_env(mission: str | Path | Mission = "paper-cond2", backend: str = "kinematic",
-                 render_mode: str | None = None, overrides: tuple[str, ...] = ()) -> SurveillanceEnv:
+                 render_mode: str | None = None, overrides: tuple[str, ...] = (), *, copy: int | None = None,
+                 dtype: str = "float64") -> SurveillanceEnv:
     """The environment of a mission (preset name, path or Mission; `overrides` as `--set key=value`)."""
     if not isinstance(mission, Mission):
         mission = mission_mod.load(mission, tuple(overrides))
     elif overrides:
         raise ValueError("overrides apply to a mission loaded by name or path, not to a Mission object")
-    return SurveillanceEnv(mission, backend, render_mode)
+    return SurveillanceEnv(mission, backend, render_mode, copy=copy, dtype=dtype)
+
+
+def aec_env(mission: str | Path | Mission = "paper-cond2", backend: str = "kinematic",
+            render_mode: str | None = None, overrides: tuple[str, ...] = (), *, copy: int | None = None,
+            dtype: str = "float64") -> Any:
+    """The same environment in PettingZoo's AEC form (searchers act in turn; the step runs when all have)."""
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    return parallel_to_aec(parallel_env(mission, backend, render_mode, overrides, copy=copy, dtype=dtype))
+
+
+def _process() -> tuple[int, ...]:
+    """() in the main process, (k,) in its k-th multiprocessing child, (k, j) in that one's j-th, ...
+
+    Why: a forked child inherits the parent's count of envs and copies, so the process must be part of
+    a copy's identity for copies made in two workers to differ (deterministically: children are numbered
+    in the order they start).
+    """
+    return tuple(multiprocessing.current_process()._identity)
+
+
+def _group(tag: int, process: tuple[int, ...], *rest: int) -> tuple[int, ...]:
+    """One self-delimiting part of a stream's branch: (tag, len(process), *process, *rest)."""
+    return (tag, len(process), *process, *rest)
 
 
 class SurveillanceEnv(ParallelEnv):
@@ -53,16 +92,26 @@ class SurveillanceEnv(ParallelEnv):
     metadata = {"name": "aerosurv_v0", "render_modes": list(RENDER_MODES), "is_parallelizable": True,
                 "render_fps": 4}
 
-    def __init__(self, mission: Mission, backend: str = "kinematic", render_mode: str | None = None) -> None:
+    def __init__(self, mission: Mission, backend: str = "kinematic", render_mode: str | None = None, *,
+                 copy: int | None = None, dtype: str = "float64") -> None:
         if backend not in BACKENDS:
             raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"unknown render_mode {render_mode!r}; expected None or one of {RENDER_MODES}")
+        if str(np.dtype(dtype)) not in DTYPES:
+            raise ValueError(f"unknown observation dtype {dtype!r}; expected one of {DTYPES}")
         self.mission, self.backend, self.render_mode = mission, backend, render_mode
+        if copy is not None and copy < 0:
+            raise ValueError(f"an env copy number is 0 or more, got {copy}")
+        self.copy = next(_made) if copy is None else copy
+        process = _process()
+        self._branch = _group(0, process) if process else ()  # () in the main process: env_copy(seed, copy) as is
+        self._clones = 0
+        self.dtype = np.dtype(dtype)
         self.possible_agents = [f"searcher_{i}" for i in range(mission.searchers.count)]
         self.agents: list[str] = []
         self.sentinel = Sentinel.for_mission(mission)
-        self._observation_spaces = {a: spaces.Box(0.0, 1.0, (self.sentinel.size,), np.float64)
+        self._observation_spaces = {a: spaces.Box(0.0, 1.0, (self.sentinel.size,), self.dtype)
                                     for a in self.possible_agents}
         self._action_spaces = {a: spaces.Discrete(len(mission.actions.deltas_deg)) for a in self.possible_agents}
         params = physics.pack(mission)
@@ -81,10 +130,11 @@ class SurveillanceEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
-        """Start the next episode (of the stream of `seed`, when given)."""
-        if seed is not None or self._draws is None:
-            self._draws = rng(self.mission.seed if seed is None else seed, "episodes")
-            self._drawn = 0
+        """Start the next episode (of the stream of `seed`, when given; else of this env's own stream)."""
+        if seed is not None:
+            self._draws, self._drawn = rng(seed, "episodes"), 0
+        elif self._draws is None:
+            self._draws, self._drawn = rng(seeds.env_copy(self.mission.seed, self.copy), "episodes", self._branch), 0
         drawn = draw_episodes(self._draws, 1)
         episode = Episodes(drawn.entry_angle, drawn.dest_angle, np.array([self._drawn], dtype=np.int64))
         self._drawn += 1
@@ -113,7 +163,7 @@ class SurveillanceEnv(ParallelEnv):
         except FlightError as exc:
             observations = self._observe(self.world.truth)
             self.agents = []
-            info = {"outcome": "flight_error", "steps": int(self.world.truth.t[0]), "error": str(exc)}
+            info = {"outcome": Outcome.FLIGHT_ERROR.label, "steps": int(self.world.truth.t[0]), "error": str(exc)}
             return (observations, dict.fromkeys(agents, 0.0), dict.fromkeys(agents, False),
                     dict.fromkeys(agents, True), {a: dict(info) for a in agents})
         self._history.append((truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy()))
@@ -124,7 +174,7 @@ class SurveillanceEnv(ParallelEnv):
             return (observations, dict.fromkeys(agents, 0.0), ended, dict(ended), {a: {} for a in agents})
         capped = outcome == Outcome.TIMEOUT and not self._timeout_is_failure
         rewards = self._rewards(truth)
-        info = {"outcome": outcome.name.lower(), "steps": int(truth.t[0])}
+        info = {"outcome": outcome.label, "steps": int(truth.t[0])}
         self.agents = []
         return (observations, {a: float(r) for a, r in zip(agents, rewards)}, dict.fromkeys(agents, not capped),
                 dict.fromkeys(agents, capped), {a: dict(info) for a in agents})
@@ -145,7 +195,7 @@ class SurveillanceEnv(ParallelEnv):
                            ufv_xy=np.stack([h[1] for h in self._history]), entry_xy=truth.entry_xy[0],
                            dest_xy=truth.dest_xy[0], outcome=int(truth.outcome[0]), radius_km=truth.radius_km)
         steps = len(self._history) - 1
-        state = Outcome(track.outcome).name.lower()
+        state = Outcome(track.outcome).label
         fig, ax = plt.subplots(figsize=(5, 5), dpi=100)
         draw_trajectory(ax, track, self.mission.detection.radius_km,
                         f"{self.mission.name}, {self.backend}, episode {self._drawn - 1}: {state} at step {steps}")
@@ -155,6 +205,14 @@ class SurveillanceEnv(ParallelEnv):
         image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
         plt.close(fig)
         return image
+
+    def __getstate__(self) -> dict[str, Any]:
+        """A copy (pickle, deepcopy) is a fresh env of the same mission whose stream is its own: the source's
+        branch extended by where the copy was made and how many copies the source had made before."""
+        state = dict(self.__dict__, world=None, agents=[], _history=[], _draws=None, _drawn=0, _clones=0,
+                     _branch=(*self._branch, *_group(1, _process(), self._clones)))
+        self._clones += 1
+        return state
 
     def close(self) -> None:
         """Release the world; with the JSBSim backend that frees every aircraft's flight model."""
@@ -166,6 +224,7 @@ class SurveillanceEnv(ParallelEnv):
         states = np.empty((1, len(self.possible_agents), self.sentinel.size))
         observe_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
                      self.sentinel.scale, states)
+        states = states.astype(self.dtype, copy=False)
         return {a: states[0, i] for i, a in enumerate(self.possible_agents) if a in self.agents}
 
     def _rewards(self, truth: Truth) -> np.ndarray:

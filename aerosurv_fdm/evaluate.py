@@ -8,16 +8,20 @@ run over N workers gives the per-episode outcomes of the serial run.
 
 from __future__ import annotations
 
+import csv
+import dataclasses
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from aerosurv_fdm import parallel
 from aerosurv_fdm.policies import Policy
+from aerosurv_fdm.results import EvalResult, Evaluation, Trajectory, outcome_name
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.backends import make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
@@ -27,65 +31,14 @@ from aerosurv_fdm.world.jsbsim.errors import FlightError
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
-FLIGHT_ERROR = -1  # outcome of an episode a FlightError stopped: counted, never dropped
+# EvalResult, Trajectory and outcome_name live in results.py; they are named here for older imports.
+__all__ = ["BATCH", "EPISODE_S", "EvalResult", "EvalTask", "Evaluation", "Recorder", "StepHook", "Trajectory",
+           "evaluate", "outcome_name", "run", "stream", "write_per_episode"]
+
 BATCH = {"kinematic": 100_000, "jsbsim": 1}  # episodes per world: the kinematic kernels vectorise, JSBSim does not
-# Seconds of one paper-cond2 episode (pursuit) on this 2-core machine: they set the chunk size.
-# kinematic: tools/bench_world.py (283 000 episodes/s); jsbsim: tools/bench_jsbsim.py (1.08 s mean).
+# Seconds of one paper-cond2 episode (pursuit) on a 2-core machine: they set the chunk size for Ray, where
+# only their order of magnitude matters. kinematic: tools/bench_world.py; jsbsim: tools/bench_jsbsim.py.
 EPISODE_S = {"kinematic": 3.5e-6, "jsbsim": 1.1}
-
-
-def outcome_name(code: int) -> str:
-    """`success`, `reached`, `escaped`, `timeout`, `running` or `flight_error`."""
-    return "flight_error" if code == FLIGHT_ERROR else Outcome(code).name.lower()
-
-
-@dataclass
-class Trajectory:
-    """One episode's flight: positions per decision step (index 0 = start)."""
-
-    searcher_xy: np.ndarray  # (T+1, n, 2)
-    ufv_xy: np.ndarray  # (T+1, 2)
-    entry_xy: np.ndarray
-    dest_xy: np.ndarray
-    outcome: int
-    radius_km: float
-
-
-@dataclass
-class EvalResult:
-    """Per-episode outcomes (FLIGHT_ERROR for a flight that failed) and steps, in episode order."""
-
-    outcomes: np.ndarray
-    steps: np.ndarray
-    wall_s: float
-    trajectories: list[Trajectory] = field(default_factory=list)
-    errors: dict[int, str] = field(default_factory=dict)  # episode index -> FlightError message
-    records: list[Any] = field(default_factory=list)  # one per episode, from an EvalTask's recorder
-
-    def rates(self) -> dict[str, float]:
-        n = max(len(self.outcomes), 1)
-        rates = {f"{o.name.lower()}_rate": float(np.sum(self.outcomes == o)) / n for o in Outcome
-                 if o != Outcome.RUNNING}
-        return {**rates, "flight_error_rate": float(np.sum(self.outcomes == FLIGHT_ERROR)) / n}
-
-    def summary(self) -> dict[str, float | int]:
-        n = len(self.outcomes)
-        return {
-            "episodes": n,
-            **self.rates(),
-            "mean_steps": float(self.steps.mean()) if n else 0.0,
-            "wall_s": round(self.wall_s, 4),
-            "episodes_per_s": round(n / self.wall_s, 1) if self.wall_s > 0 else 0.0,
-        }
-
-    @classmethod
-    def concat(cls, parts: list[EvalResult], wall_s: float) -> EvalResult:
-        """The results of consecutive chunks as one run."""
-        if not parts:
-            return cls(np.empty(0, np.int8), np.empty(0, np.int64), wall_s)
-        return cls(np.concatenate([p.outcomes for p in parts]), np.concatenate([p.steps for p in parts]), wall_s,
-                   [t for p in parts for t in p.trajectories], {k: v for p in parts for k, v in p.errors.items()},
-                   [r for p in parts for r in p.records])
 
 
 def _record(history: list[tuple[np.ndarray, np.ndarray]], truth: Truth, k: int) -> None:
@@ -121,13 +74,13 @@ def evaluate(
     record: int = 0,
     progress: parallel.Ticker | None = None,
     on_step: StepHook | None = None,
-) -> EvalResult:
+) -> Evaluation:
     """Fly every episode to its end, `batch` at a time; keep the first `record` trajectories.
 
     The policy's random numbers come from (seed, episode index, step, searcher), so the outcome of
     an episode does not depend on `batch` or on which other episodes run beside it. `on_step`
     receives the offset `lo` of the batch in `episodes`, the world, its truth and the actions taken.
-    A FlightError ends its batch: the episodes still flying get FLIGHT_ERROR and the message is kept
+    A FlightError ends its batch: the episodes still flying get Outcome.FLIGHT_ERROR and the message is kept
     in `errors`, and the evaluation goes on with the next batch.
     """
     start = time.perf_counter()
@@ -161,13 +114,13 @@ def evaluate(
             stopped = np.ones(len(chunk), bool) if truth is None else truth.running
             errors.update({int(i): str(exc) for i in chunk.index[stopped]})
             if truth is None:
-                outcomes[lo:hi], steps[lo:hi] = FLIGHT_ERROR, 0
+                outcomes[lo:hi], steps[lo:hi] = Outcome.FLIGHT_ERROR, 0
                 continue
-            truth.outcome[stopped] = FLIGHT_ERROR
+            truth.outcome[stopped] = Outcome.FLIGHT_ERROR
         outcomes[lo:hi] = truth.outcome
         steps[lo:hi] = truth.t
         trajectories += _trajectories(history, truth, keep)
-    return EvalResult(outcomes, steps, time.perf_counter() - start, trajectories, errors)
+    return Evaluation(outcomes, steps, time.perf_counter() - start, tuple(trajectories), errors)
 
 
 class Recorder(StepHook, Protocol):
@@ -193,20 +146,18 @@ class EvalTask:
     record: int = 0
     recorder: Callable[[], Recorder] | None = None
 
-    def __call__(self, span: tuple[int, int], progress: parallel.Ticker | None = None) -> EvalResult:
+    def __call__(self, span: tuple[int, int], progress: parallel.Ticker | None = None) -> Evaluation:
         lo, hi = span
         recorder = self.recorder() if self.recorder else None
         result = evaluate(partial(make_world, self.mission, self.backend), self.policy,
                           Sentinel.for_mission(self.mission), self.episodes.take(slice(lo, hi)), self.seed,
                           batch=BATCH[self.backend], record=max(0, min(self.record - lo, hi - lo)),
                           progress=progress, on_step=recorder)
-        if recorder is not None:
-            result.records = recorder.episodes()
-        return result
+        return result if recorder is None else dataclasses.replace(result, records=tuple(recorder.episodes()))
 
 
 def stream(task: EvalTask, runner: parallel.Runner, chunk: int | None = None,
-           progress: parallel.Ticker | None = None) -> Iterator[EvalResult]:
+           progress: parallel.Ticker | None = None) -> Iterator[Evaluation]:
     """The task's results chunk by chunk, in episode order, as the runner's workers finish them.
 
     `chunk` (episodes per task) defaults to the smallest that keeps Ray's overhead under 5 % of the
@@ -219,9 +170,19 @@ def stream(task: EvalTask, runner: parallel.Runner, chunk: int | None = None,
 
 
 def run(task: EvalTask, workers: parallel.Workers, chunk: int | None = None,
-        progress: parallel.Ticker | None = None) -> tuple[EvalResult, parallel.Runner]:
+        progress: parallel.Ticker | None = None) -> tuple[Evaluation, parallel.Runner]:
     """The whole evaluation on `workers`, as one result (wall time includes Ray's start-up)."""
     start = time.perf_counter()
     with parallel.Runner(workers) as runner:
         parts = list(stream(task, runner, chunk, progress))
-    return EvalResult.concat(parts, time.perf_counter() - start), runner
+    return Evaluation.concat(parts, time.perf_counter() - start), runner
+
+
+def write_per_episode(path: Path, result: Evaluation) -> Path:
+    """One row per episode, in episode order: the record two runs (or two clusters) can be compared by."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        rows = csv.writer(fh)
+        rows.writerow(("episode", "outcome", "steps"))
+        rows.writerows((e, outcome_name(int(o)), int(t)) for e, (o, t) in enumerate(zip(result.outcomes, result.steps)))
+    return path

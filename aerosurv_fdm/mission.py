@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from aerosurv_fdm import seeds
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param
 from aerosurv_fdm.learn.mappo_config import MappoConfig
@@ -27,7 +28,7 @@ from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
 SCHEMA_VERSION = 1
 MISSIONS_DIR = data_dir("missions")
 DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
-REPLACED = {  # fields of earlier missions -> what to write instead
+REPLACED = {  # fields of earlier missions -> what to write instead (a one-line fix, not "unknown key")
     "jsbsim.detection_rule": "'detection.rule' (along_flight -> simultaneous, decision_points -> paper), which now "
     "applies to both backends",
 }
@@ -149,7 +150,8 @@ class TrainingConfig:
 class Mission:
     schema_version: int = param(SCHEMA_VERSION, choices=(SCHEMA_VERSION,), doc="mission format version")
     name: str = param("unnamed", doc="label for runs and plots")
-    seed: int = param(1, lo=0, doc="root seed of every run of this mission")
+    seed: int = param(1, lo=0, doc="training seed in [0, 2**32): training draws from it, evaluation without "
+                      "--seed from its held-out seed (docs/seeds.md)")
     dt_h: float = param(0.1, lo=0.0, lo_open=True, doc="decision step length")
     area: AreaConfig = AreaConfig()
     searchers: SearcherConfig = SearcherConfig()
@@ -322,6 +324,10 @@ def _build(cls: type, raw: Any, path: str, loc: _Located) -> Any:
 def _check_consistency(m: Mission, loc: _Located) -> None:
     """Cross-field rules that no single field's bounds can express."""
     s = m.searchers
+    try:
+        seeds.check_training(m.seed)
+    except ValueError as exc:
+        raise loc.error("seed", str(exc)) from None
     if m.detection.radius_km >= m.area.radius_km:
         raise loc.error("detection.radius_km", f"must be smaller than area.radius_km ({m.area.radius_km})")
     for i, stage in enumerate(m.stages if m.training.curriculum else ()):

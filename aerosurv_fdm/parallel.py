@@ -5,10 +5,11 @@ outgrow one process and then one machine. Ray is the standard engine for that. I
 when more than one worker is asked for, so every other command starts as fast as before.
 
 A task is a picklable callable `task(item, progress) -> result` whose result depends on the item
-alone (episodes carry their index and draw their random numbers from it), never on the worker that
-runs it: the results are the same for any worker count, any cluster, and after any retry. The driver
-resolves every file (mission, policy, checkpoint) before it starts; workers receive objects, never
-paths, so a cluster node needs the same aerosurv_fdm installed and nothing else.
+alone (the task carries its root seed, docs/seeds.md; episodes carry their index and draw their random
+numbers from both), never on the worker that runs it: the results are the same for any worker
+count, any cluster, and after any retry. The driver resolves every file (mission, policy,
+checkpoint) before it starts; workers receive objects, never paths, so a cluster node needs the
+same aerosurv_fdm installed and nothing else.
 """
 
 from __future__ import annotations

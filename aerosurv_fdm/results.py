@@ -1,47 +1,107 @@
-"""The typed results the library hands back: attributes to read, `to_dict()` for JSON."""
+"""The typed results the library hands back: attributes to read, `to_dict()` for JSON.
+
+Why one evaluation type: the evaluation loop, its Ray chunks, `evaluate_policy`, `fly`, `run` and `sweep`
+all hand back the same `Evaluation`, so a rate is computed in one place and named in one vocabulary
+(`world.base.Outcome`, flight errors included). The loop fills the per-episode arrays; `labelled` adds
+what was evaluated (mission, policy, backend, seed) when the caller knows it.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:  # no compiled kernels are loaded to name a type
-    from aerosurv_fdm.evaluate import EvalResult, Trajectory
+from aerosurv_fdm.world.base import ENDINGS, Outcome
 
 FLIGHT_FIELDS = ("lat_deg", "lon_deg", "alt_m", "tas_ms", "track_true_deg", "roll_deg", "x_km", "y_km")
+RATED = (*ENDINGS, Outcome.FLIGHT_ERROR)  # every outcome an ended episode can have, in the order results list them
+
+
+def outcome_name(code: int) -> str:
+    """`success`, `reached`, `escaped`, `timeout`, `running` or `flight_error`."""
+    return Outcome(code).label
+
+
+@dataclass
+class Trajectory:
+    """One episode's flight: positions per decision step (index 0 = start)."""
+
+    searcher_xy: np.ndarray  # (T+1, n, 2)
+    ufv_xy: np.ndarray  # (T+1, 2)
+    entry_xy: np.ndarray
+    dest_xy: np.ndarray
+    outcome: int
+    radius_km: float
 
 
 @dataclass(frozen=True)
 class Evaluation:
-    """How one policy did on a set of seeded episodes of one mission and backend."""
+    """How one policy did on a set of seeded episodes: per-episode outcomes and steps, and their rates."""
 
-    mission: str
-    policy: str
-    backend: str
-    seed: int
-    episodes: int
-    success_rate: float  # the UFV was detected
-    reached_rate: float  # it reached its destination
-    escaped_rate: float  # it left the area
-    timeout_rate: float  # the time limit (or the episode cap) ended the episode
-    flight_error_rate: float  # JSBSim only: the aircraft could not fly the episode (crash, stall, no trim)
-    mean_steps: float
-    wall_s: float
     outcomes: np.ndarray = field(repr=False)  # (episodes,) Outcome codes, in episode order
     steps: np.ndarray = field(repr=False)  # (episodes,) decision steps taken
+    wall_s: float = 0.0
     trajectories: tuple[Trajectory, ...] = field(default=(), repr=False)  # the first recorded episodes
+    errors: dict[int, str] = field(default_factory=dict, repr=False)  # episode index -> FlightError message
+    records: tuple[Any, ...] = field(default=(), repr=False)  # one per episode, from an EvalTask's recorder
+    mission: str = ""
+    policy: str = ""
+    backend: str = ""
+    seed: int | None = None  # the root seed the episodes were drawn from: `--seed` reproduces them
+    ray: dict[str, Any] | None = None  # where the work ran, when it was spread over Ray workers
 
     @classmethod
-    def of(cls, result: EvalResult, mission: str, policy: str, backend: str, seed: int) -> Evaluation:
-        rates = result.rates()
-        return cls(mission=mission, policy=policy, backend=backend, seed=seed, episodes=len(result.outcomes),
-                   success_rate=rates["success_rate"], reached_rate=rates["reached_rate"],
-                   escaped_rate=rates["escaped_rate"], timeout_rate=rates["timeout_rate"],
-                   flight_error_rate=rates.get("flight_error_rate", 0.0),
-                   mean_steps=float(result.steps.mean()) if len(result.steps) else 0.0, wall_s=result.wall_s,
-                   outcomes=result.outcomes, steps=result.steps, trajectories=tuple(result.trajectories))
+    def of(cls, result: Evaluation, mission: str, policy: str, backend: str, seed: int) -> Evaluation:
+        """`result.labelled(...)`: the name the pipeline knows (it was a conversion before the types were one)."""
+        return result.labelled(mission, policy, backend, seed)
+
+    def labelled(self, mission: str, policy: str, backend: str, seed: int) -> Evaluation:
+        """This result, named: what `to_dict` reports beside the rates."""
+        return dataclasses.replace(self, mission=mission, policy=policy, backend=backend, seed=seed)
+
+    @classmethod
+    def concat(cls, parts: list[Evaluation], wall_s: float) -> Evaluation:
+        """The results of consecutive chunks as one run."""
+        if not parts:
+            return cls(np.empty(0, np.int8), np.empty(0, np.int64), wall_s)
+        return cls(np.concatenate([p.outcomes for p in parts]), np.concatenate([p.steps for p in parts]), wall_s,
+                   tuple(t for p in parts for t in p.trajectories), {k: v for p in parts for k, v in p.errors.items()},
+                   tuple(r for p in parts for r in p.records))
+
+    @property
+    def episodes(self) -> int:
+        return len(self.outcomes)
+
+    def rate(self, outcome: Outcome) -> float:
+        """The share of episodes that ended in `outcome` (0 for no episodes)."""
+        return float(np.sum(self.outcomes == outcome)) / max(self.episodes, 1)
+
+    @property
+    def success_rate(self) -> float:  # the UFV was detected
+        return self.rate(Outcome.SUCCESS)
+
+    @property
+    def reached_rate(self) -> float:  # it reached its destination
+        return self.rate(Outcome.REACHED)
+
+    @property
+    def escaped_rate(self) -> float:  # it left the area
+        return self.rate(Outcome.ESCAPED)
+
+    @property
+    def timeout_rate(self) -> float:  # the time limit (or the episode cap) ended the episode
+        return self.rate(Outcome.TIMEOUT)
+
+    @property
+    def flight_error_rate(self) -> float:  # JSBSim only: the aircraft could not fly the episode on
+        return self.rate(Outcome.FLIGHT_ERROR)
+
+    @property
+    def mean_steps(self) -> float:
+        return float(self.steps.mean()) if self.episodes else 0.0
 
     @property
     def episodes_per_s(self) -> float:
@@ -50,18 +110,25 @@ class Evaluation:
     @property
     def outcome_names(self) -> list[str]:
         """'success', 'reached', ..., 'flight_error' per episode."""
-        from aerosurv_fdm.evaluate import outcome_name
-
         return [outcome_name(int(o)) for o in self.outcomes]
 
+    def rates(self) -> dict[str, float]:
+        """`success_rate`, `reached_rate`, `escaped_rate`, `timeout_rate` and `flight_error_rate`."""
+        return {f"{o.label}_rate": self.rate(o) for o in RATED}
+
+    def summary(self) -> dict[str, float | int]:
+        """The counts without the labels: episodes, the rates, mean steps and speed."""
+        return {"episodes": self.episodes, **self.rates(), "mean_steps": self.mean_steps,
+                "wall_s": round(self.wall_s, 4), "episodes_per_s": round(self.episodes_per_s, 1)}
+
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form of `aerosurv evaluate --json`."""
+        """The JSON form of `aerosurv evaluate --json` (without the command's own extras)."""
+        ray = {} if self.ray is None else {"ray": self.ray}
         return {"mission": self.mission, "policy": self.policy, "backend": self.backend, "seed": self.seed,
-                "episodes": self.episodes, "success_rate": self.success_rate, "reached_rate": self.reached_rate,
-                "escaped_rate": self.escaped_rate, "timeout_rate": self.timeout_rate,
-                "flight_error_rate": self.flight_error_rate,
-                "mean_steps": self.mean_steps, "wall_s": round(self.wall_s, 4),
-                "episodes_per_s": round(self.episodes_per_s, 1)}
+                **self.summary(), **ray}
+
+
+EvalResult = Evaluation  # the earlier name of the evaluation loop's result; the same type
 
 
 @dataclass(frozen=True)
@@ -69,7 +136,7 @@ class Flight:
     """One JSBSim episode: every searcher's aircraft at every sample (1 / jsbsim.detection_hz s), and its end."""
 
     episode: int  # its index in the seeded episode stream
-    outcome: str  # 'success', 'reached', 'escaped' or 'timeout'
+    outcome: str  # 'success', 'reached', 'escaped', 'timeout' or 'flight_error'
     steps: int  # decision steps flown
     t_s: np.ndarray = field(repr=False)  # (S,) seconds since the episode began
     lat_deg: np.ndarray = field(repr=False)  # (n, S) per searcher and sample, geodetic
@@ -81,3 +148,15 @@ class Flight:
     x_km: np.ndarray = field(repr=False)  # the mission plane: x east, y north of the area centre
     y_km: np.ndarray = field(repr=False)
     trajectory: Trajectory = field(repr=False)  # every decision point, for plots.draw_trajectory
+
+
+@dataclass(frozen=True)
+class PilotRun:
+    """What a MAVLink pilot did until the fleet announced the end of its run."""
+
+    decisions: int  # decision rounds it commanded
+    outcomes: tuple[str, ...]  # the fleet's word on every episode that ended, in order
+    counters: dict[str, int]  # everything it counted: messages in and out, rejected input, refused commands
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"decisions": self.decisions, "outcomes": list(self.outcomes), "counters": dict(self.counters)}

@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
 
 
@@ -69,6 +70,8 @@ def test_check_prints_the_resolved_mission(capsys):
     assert main(["check", "paper-cond3"]) == 0
     out = capsys.readouterr().out
     assert "valid" in out and "radius_km: 200" in out and "b1: 210" in out
+    seed = mission_mod.load("paper-cond3").seed
+    assert f"training draws from {seed}; evaluate and pilot without --seed from {seed + 2**32}\n" in out
 
 
 # --- the newcomer defects (issue 10) ----------------------------------------------------------------
@@ -85,7 +88,6 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from aerosurv_fdm import compiled  # noqa: E402
-from aerosurv_fdm import mission as mission_mod  # noqa: E402
 from aerosurv_fdm.learn import checkpoint  # noqa: E402
 from aerosurv_fdm.learn.checkpoint import CheckpointError  # noqa: E402
 from aerosurv_fdm.learn.trainer import Trainer  # noqa: E402
@@ -156,12 +158,12 @@ def test_an_output_path_of_the_wrong_kind_is_rejected_before_anything_runs(argv,
 
 
 def test_a_path_that_cannot_be_written_is_one_line(tmp_path, monkeypatch, capsys):
-    from aerosurv_fdm.commands import evaluate as evaluate_cmd
+    from aerosurv_fdm import api
 
     def refuse(path, result):
         raise PermissionError(13, "Permission denied", str(path))
 
-    monkeypatch.setattr(evaluate_cmd, "write_per_episode", refuse)
+    monkeypatch.setattr(api, "write_per_episode", refuse)
     out = tmp_path / "rows.csv"
     assert main(["evaluate", "smoke", "--policy", "random", "--episodes", "5", "--per-episode", str(out)]) == 2
     assert capsys.readouterr().err.strip().splitlines() == [f"aerosurv evaluate: error: {out}: Permission denied"]

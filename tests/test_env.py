@@ -165,3 +165,95 @@ def test_a_failed_jsbsim_flight_truncates_the_episode_and_says_why():
     info = infos["searcher_0"]
     assert info["outcome"] == "flight_error" and "searcher 2 of episode 0" in info["error"]
     env.close()
+
+
+# --- each copy its own stream, float32, the AEC form (issue 16) -------------------------------------------------
+
+import copy as copying  # noqa: E402
+import multiprocessing  # noqa: E402
+import pickle  # noqa: E402
+
+import cloudpickle  # noqa: E402
+from pettingzoo.test import api_test  # noqa: E402
+
+from aerosurv_fdm import seeds  # noqa: E402
+from aerosurv_fdm.env import SurveillanceEnv, aec_env  # noqa: E402
+
+
+def _first_episode(env) -> tuple[float, float]:
+    """The UFV's entry point of the first unseeded episode: which stream the env draws from."""
+    env.reset()
+    return tuple(env.world.truth.entry_xy[0].round(9))
+
+
+def _supersuit_copies(env, n: int) -> list:
+    """Copies as SuperSuit's vector constructors make them: a cloudpickle round trip of the same env, n times."""
+    return [cloudpickle.loads(cloudpickle.dumps(env)) for _ in range(n)]
+
+
+def _entries_in_a_worker(env, n: int, out) -> None:
+    out.put([_first_episode(c) for c in _supersuit_copies(env, n)])
+
+
+def test_an_unseeded_env_draws_its_copy_stream_never_the_training_one():
+    mission = mission_mod.load("smoke")
+    env = SurveillanceEnv(mission, copy=3)
+    env.reset()
+    want = draw_episodes(rng(seeds.env_copy(mission.seed, 3), "episodes"), 1)
+    training = draw_episodes(rng(mission.seed, "episodes"), 1)
+    assert np.allclose(make_world(mission).reset(want).entry_xy, env.world.truth.entry_xy)
+    assert not np.allclose(make_world(mission).reset(training).entry_xy, env.world.truth.entry_xy)
+    with pytest.raises(ValueError, match="0 or more"):
+        SurveillanceEnv(mission, copy=-1)
+
+
+def test_every_copy_of_an_env_draws_its_own_episodes():
+    """deepcopy, pickle and SuperSuit's cloudpickle copies, made here and in forked workers: all differ."""
+    env = parallel_env("smoke")
+    env.reset()  # a copy of a used env starts fresh: its own stream, not the source's next episode
+    made = [parallel_env("smoke"), parallel_env("smoke"), copying.deepcopy(env), pickle.loads(pickle.dumps(env)),
+            *_supersuit_copies(env, 3), *_supersuit_copies(copying.deepcopy(env), 2)]
+    entries = [_first_episode(e) for e in made]
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    workers = [context.Process(target=_entries_in_a_worker, args=(env, 2, queue)) for _ in range(2)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        entries += queue.get(timeout=120)
+        w.join(timeout=30)
+    assert len(entries) == len(made) + 4
+    assert len(set(entries)) == len(entries), entries
+
+
+def test_copies_are_numbered_deterministically():
+    """The same copies of the same env made again draw the same episodes (copy numbers are not random)."""
+    base = parallel_env("smoke", copy=5)
+    again = parallel_env("smoke", copy=5)
+    assert [_first_episode(c) for c in _supersuit_copies(base, 3)] == \
+        [_first_episode(c) for c in _supersuit_copies(again, 3)]
+
+
+def test_float32_observations():
+    env = parallel_env("paper-cond2", dtype="float32")
+    obs, _ = env.reset(seed=5)
+    assert all(o.dtype == np.float32 and env.observation_space(a).contains(o) for a, o in obs.items())
+    wide, _ = parallel_env("paper-cond2").reset(seed=5)
+    assert all(np.allclose(obs[a], wide[a], atol=1e-6) and wide[a].dtype == np.float64 for a in obs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parallel_api_test(parallel_env("paper-cond2", dtype="float32"), num_cycles=200)
+    with pytest.raises(ValueError, match="dtype"):
+        parallel_env("smoke", dtype="int8")
+
+
+def test_the_aec_form_passes_pettingzoo_api_test():
+    api_test(aec_env("paper-cond2"), num_cycles=200)
+    env = aec_env("smoke", dtype="float32")
+    env.reset(seed=2)
+    outcomes = set()
+    while env.agents:
+        _, _, terminated, truncated, info = env.last()
+        env.step(None if terminated or truncated else 2)
+        outcomes.add(info.get("outcome"))
+    assert outcomes & {"success", "reached", "escaped", "timeout"}

@@ -47,6 +47,7 @@ BAD = [
     ("bad choice", "ufv:\n  far_field: continous\n", 2, "ufv.far_field", "did you mean 'continuous'"),
     ("bad condition", "state: {condition: 3}\n", 1, "state.condition", "one of [1, 2]"),
     ("duplicate key", "seed: 1\nseed: 2\n", 2, "seed", "appears twice"),
+    ("seed beyond training seeds", "name: x\nseed: 4294967296\n", 2, "seed", "integer in [0, 2**32)"),
     ("positions mismatch", "searchers:\n  count: 3\n  positions_km: [[0, 0], [1, 1]]\n", 3,
      "searchers.positions_km", "2 entries for 3 searchers"),
     ("position not a pair", "searchers:\n  positions_km: [[0, 0, 0], [1, 1], [2, 2]]\n", 2,

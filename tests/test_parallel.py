@@ -24,6 +24,7 @@ from aerosurv_fdm.cli import main
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
 from aerosurv_fdm.sentinel import Sentinel
+from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
 from aerosurv_fdm.world.kinematic import KinematicWorld
@@ -45,7 +46,7 @@ def task_of(name: str, backend: str, policy: str, n: int, overrides: tuple[str, 
     return evaluate.EvalTask(m, backend, make_policy(policy, m), draw_episodes(rng(seed, "episodes"), n), seed, **kw)
 
 
-def assert_same(a: evaluate.EvalResult, b: evaluate.EvalResult) -> None:
+def assert_same(a: evaluate.Evaluation, b: evaluate.Evaluation) -> None:
     np.testing.assert_array_equal(a.outcomes, b.outcomes)
     np.testing.assert_array_equal(a.steps, b.steps)
     assert len(a.trajectories) == len(b.trajectories)
@@ -262,11 +263,11 @@ def test_a_flight_error_is_counted_for_its_episode_and_the_others_go_on(at_reset
     clean = evaluate.evaluate(lambda: KinematicWorld(m), policy, Sentinel.for_mission(m), episodes, 2, batch=1)
     failed = evaluate.evaluate(lambda: FailingWorld(m, 3, at_reset), policy, Sentinel.for_mission(m), episodes, 2,
                                batch=1)
-    assert clean.outcomes[3] != evaluate.FLIGHT_ERROR and clean.steps[3] >= 2  # it would have flown on
+    assert clean.outcomes[3] != Outcome.FLIGHT_ERROR and clean.steps[3] >= 2  # it would have flown on
     others = np.arange(6) != 3
     np.testing.assert_array_equal(failed.outcomes[others], clean.outcomes[others])
     np.testing.assert_array_equal(failed.steps[others], clean.steps[others])
-    assert failed.outcomes[3] == evaluate.FLIGHT_ERROR and failed.steps[3] == (0 if at_reset else 1)
+    assert failed.outcomes[3] == Outcome.FLIGHT_ERROR and failed.steps[3] == (0 if at_reset else 1)
     assert list(failed.errors) == [3] and ("trim" if at_reset else "stalled") in failed.errors[3]
     assert failed.rates()["flight_error_rate"] == pytest.approx(1 / 6)
     assert sum(failed.rates().values()) == pytest.approx(1.0)

@@ -30,18 +30,18 @@ from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import parallel
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import run_tool
-from aerosurv_fdm.evaluate import FLIGHT_ERROR, EvalTask, evaluate
+from aerosurv_fdm.evaluate import EvalTask, evaluate
 from aerosurv_fdm.evaluate import run as run_evaluation
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world import physics
-from aerosurv_fdm.world.base import Episodes, Outcome
+from aerosurv_fdm.world.base import ENDINGS, Episodes, Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
-OUTCOMES = [o for o in Outcome if o != Outcome.RUNNING]
+OUTCOMES = list(ENDINGS)
 Z95 = 1.959964
 
 
@@ -84,7 +84,7 @@ class Every:
 
 def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episodes, seed: int,
                    workers: parallel.Workers) -> tuple[np.ndarray, list[dict], dict]:
-    """Outcomes (FLIGHT_ERROR for a failed flight), per-decision records (start xy, commanded heading,
+    """Outcomes (Outcome.FLIGHT_ERROR for a failed flight), per-decision records (start xy, commanded heading,
     action, JSBSim end xy) of every whole step (not the one a detection cut short) and the speed: wall s
     (Ray start-up included), simulated s, Ray's share."""
     task = EvalTask(mission, "jsbsim", policy, episodes, seed, recorder=DecisionLog)
@@ -121,14 +121,14 @@ def rate_rows(name: str, outcomes: np.ndarray) -> dict:
     for o in OUTCOMES:
         k = int((outcomes == o).sum())
         row[o.name.lower()] = (k / n, *wilson(k, n))
-    row["flight_error"] = int((outcomes == FLIGHT_ERROR).sum())
+    row["flight_error"] = int((outcomes == Outcome.FLIGHT_ERROR).sum())
     return row
 
 
 def agreement(jsb: np.ndarray, kin: np.ndarray) -> str:
     """Share of episodes with the same outcome, and the table of kinematic -> JSBSim outcomes."""
     names = [o.name.lower() for o in OUTCOMES] + ["flight error"]
-    codes = [int(o) for o in OUTCOMES] + [FLIGHT_ERROR]
+    codes = [int(o) for o in OUTCOMES] + [Outcome.FLIGHT_ERROR]
     lines = [f"same outcome in {100 * np.mean(jsb == kin):.1f} % of the episodes", "",
              "| kinematic \\ JSBSim | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for name, k in zip(names[:-1], codes[:-1]):
@@ -192,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
            "kinematic-arc": kinematic_outcomes(arc, policy, episodes, seed)}
     jsb, decisions, speed = jsbsim_flights(flown, policy, episodes, seed, workers)
     rows = [rate_rows(k, v) for k, v in kin.items()] + [rate_rows("jsbsim", jsb)]
-    ok = jsb != FLIGHT_ERROR
+    ok = jsb != Outcome.FLIGHT_ERROR
     diffs = {ref: {o.name.lower(): paired_difference(jsb[ok] == o, out[ok] == o) for o in OUTCOMES}
              for ref, out in kin.items()}
     devs = {turn: deviations(flown, decisions, turn) for turn in ("instant", "arc")}

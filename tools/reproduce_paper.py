@@ -194,7 +194,10 @@ def write_doc() -> Path:
             "regenerate it). The paper's numbers are from its Sec. 6.3; it reports one run per condition, "
             "without a seed spread. `paper` = the printed law (the pinned defaults of "
             "[docs/interpretation.md](interpretation.md)); "
-            "`paper-calibrated` = the reading chosen in [calibration.md](calibration.md).", ""]
+            "`paper-calibrated` = the reading chosen in [calibration.md](calibration.md).", "",
+            "Seeds follow [seeds.md](seeds.md): a run trains on its mission seed's episodes; `aerosurv evaluate` "
+            "without `--seed` scores it on the mission's held-out seed (mission seed + 2**32), which no training "
+            "run draws from.", ""]
     path = DOCS / "reproduction.md"
     path.write_text("\n".join(head + [section(s) for s in summaries]), encoding="utf-8")
     return path

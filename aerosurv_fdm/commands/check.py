@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import add_mission_argument, load_mission
 
 
@@ -16,6 +16,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     mission = load_mission(args)
-    print(f"# {mission_mod.resolve_path(args.mission)}: valid (schema_version {mission.schema_version})")
-    print(mission_mod.dumps(mission), end="")
+    print(f"# {api.mission_path(args.mission)}: valid (schema_version {mission.schema_version})")
+    print(f"# seeds (docs/seeds.md): training draws from {mission.seed}; evaluate and pilot without --seed "
+          f"from {api.default_seed(mission)}")
+    print(api.mission_yaml(mission), end="")
     return 0

@@ -11,42 +11,37 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import api
+from aerosurv_fdm.api import Mission
 from aerosurv_fdm.errors import Interrupted
-from aerosurv_fdm.mission import Mission
 
 RUNS_DIR = Path("runs")
 
 
-def _whole(text: str) -> int:
+def _whole(text: str, least: int, problem: str) -> int:
+    """`text` as a whole number of at least `least`; else argparse's one-line error, `problem` naming the rule."""
     try:
-        return int(text)
+        value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < least:
+        raise argparse.ArgumentTypeError(f"{problem}, got {value}")
+    return value
 
 
 def positive_int(text: str) -> int:
     """argparse type of a count that must be at least 1 (episodes): rejected before anything runs."""
-    value = _whole(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
+    return _whole(text, 1, "must be at least 1")
 
 
 def non_negative_int(text: str) -> int:
     """argparse type of a count where 0 means none (pictures, flights)."""
-    value = _whole(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {value}")
-    return value
+    return _whole(text, 0, "must be 0 or more")
 
 
 def seed_value(text: str) -> int:
     """argparse type of a root seed (numpy's SeedSequence takes no negative numbers)."""
-    value = _whole(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"a seed is 0 or more, got {value}")
-    return value
+    return _whole(text, 0, "a seed is 0 or more")
 
 
 def out_folder(text: str) -> str:
@@ -67,8 +62,11 @@ def out_file(text: str) -> str:
     return text
 
 
-def add_seed_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=seed_value, default=None, help="root seed (default: the mission's seed)")
+def add_seed_option(p: argparse.ArgumentParser, default: str = "the mission's seed") -> None:
+    p.add_argument("--seed", type=seed_value, default=None, help=f"root seed (default: {default})")
+
+
+HELD_OUT = "the mission's held-out seed, whose episodes no training run sees; the output names it"
 
 
 def add_output_options(p: argparse.ArgumentParser) -> None:
@@ -78,27 +76,34 @@ def add_output_options(p: argparse.ArgumentParser) -> None:
 
 def add_mission_argument(p: argparse.ArgumentParser, optional: bool = False) -> None:
     """MISSION: required, or (optional) defaulting to the quick start's preset."""
-    presets = ", ".join(sorted(path.stem for path in mission_mod.MISSIONS_DIR.glob("*.yaml")))
-    what = f"mission YAML file or preset name ({presets})"
+    what = f"mission YAML file or preset name ({', '.join(api.mission_presets())})"
     p.add_argument("mission", nargs="?" if optional else None, default=None,
-                   help=f"{what}; default: {mission_mod.DEFAULT_MISSION.stem}" if optional else what)
+                   help=f"{what}; default: {api.DEFAULT_MISSION}" if optional else what)
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a mission field, e.g. --set ufv.far_field=continuous (repeatable)")
 
 
-def add_episode_options(p: argparse.ArgumentParser, episodes: int | None) -> None:
-    """The options of every command that runs episodes."""
-    add_seed_option(p)
+def add_policy_options(p: argparse.ArgumentParser) -> None:
+    """--policy and --greedy: the policy a command runs."""
+    p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
+    p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
+
+
+def add_episode_options(p: argparse.ArgumentParser, episodes: int | None, seed: str = "the mission's seed",
+                        what: str = "episodes to run") -> None:
+    """The options of every command that runs episodes: --seed (default `seed`), --episodes, --json, --quiet."""
+    add_seed_option(p, seed)
     default = f"default {episodes}" if episodes is not None else "default: the mission's plan"
-    p.add_argument("--episodes", type=positive_int, default=episodes, help=f"episodes to run ({default})")
+    p.add_argument("--episodes", type=positive_int, default=episodes, help=f"{what} ({default})")
     add_output_options(p)
 
 
 def load_mission(args: argparse.Namespace) -> Mission:
-    return mission_mod.load(args.mission, tuple(args.overrides))
+    return api.load_mission(args.mission, args.overrides)
 
 
 def seed_of(args: argparse.Namespace, mission: Mission) -> int:
+    """--seed, or the mission's own seed (fly's default; evaluate and pilot default to `api.default_seed`)."""
     return mission.seed if args.seed is None else args.seed
 
 

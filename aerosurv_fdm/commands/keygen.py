@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.mavlink.signing import generate
+from aerosurv_fdm import api
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,13 +17,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    if args.file.is_dir():
-        raise AerosurvError(f"{args.file} is a folder; give the key file's name")
-    folder = args.file.parent
-    if not folder.is_dir():
-        if not args.parents:
-            raise AerosurvError(f"{folder}: no such folder; pass --parents to create it")
-        folder.mkdir(parents=True)
-    passphrase = generate(args.file, force=args.force)
+    passphrase = api.make_signing_key(args.file, force=args.force, parents=args.parents)
     print(f"wrote {args.file} (mode 0600). MAVProxy operators: `signing key {passphrase}`")
     return 0

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from aerosurv_fdm.api import Workers
 from aerosurv_fdm.commands.common import positive_int
-from aerosurv_fdm.parallel import Workers
 
 
 def ray_address(text: str) -> str:

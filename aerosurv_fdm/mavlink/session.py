@@ -22,7 +22,7 @@ from aerosurv_fdm.mavlink.pilot import Pilot
 from aerosurv_fdm.mavlink.tlog import TlogWriter
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.base import Outcome
+from aerosurv_fdm.world.base import ENDINGS, Outcome
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 
 if TYPE_CHECKING:
@@ -141,7 +141,7 @@ def fly(
         "backend": backend,
         "episodes": episodes,
         "seed": seed,
-        **{f"{o.name.lower()}_rate": float(counts[o]) for o in Outcome if o != Outcome.RUNNING},
+        **{f"{o.label}_rate": float(counts[o]) for o in ENDINGS},
         "outcomes": [Outcome(o).name for o in outcomes],
         "steps": steps,
         "final_searcher_xy_km": final_xy,

@@ -19,13 +19,26 @@ import numpy as np
 
 
 class Outcome(IntEnum):
-    """How an episode ended (RUNNING while it has not)."""
+    """How an episode ended (RUNNING while it has not): the one outcome vocabulary of every result.
+
+    FLIGHT_ERROR is not an ending of the task: JSBSim could not fly the episode on (crash, stall, no
+    trim). It is counted beside the others, never dropped, so a backend cannot look better by failing.
+    """
 
     RUNNING = 0
     SUCCESS = 1
     REACHED = 2
     ESCAPED = 3
     TIMEOUT = 4
+    FLIGHT_ERROR = -1
+
+    @property
+    def label(self) -> str:
+        """'success', 'reached', 'escaped', 'timeout', 'running' or 'flight_error': the name in results."""
+        return self.name.lower()
+
+
+ENDINGS = (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED, Outcome.TIMEOUT)  # how the task ends an episode
 
 
 @dataclass

@@ -19,9 +19,10 @@ if TYPE_CHECKING:
 STREAMS = ("episodes", "policy", "jsbsim", "spare")
 
 
-def rng(seed: int, stream: str) -> np.random.Generator:
-    """An independent generator for one purpose of a run (no global RNG anywhere)."""
-    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAMS.index(stream),)))
+def rng(seed: int, stream: str, branch: tuple[int, ...] = ()) -> np.random.Generator:
+    """An independent generator for one purpose of a run (no global RNG anywhere); `branch` tells apart the
+    streams of one root seed that must differ (the env's copies), () for every other job."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAMS.index(stream), *branch)))
 
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
