@@ -98,7 +98,7 @@ class SurveillanceEnv(ParallelEnv):
             raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"unknown render_mode {render_mode!r}; expected None or one of {RENDER_MODES}")
-        if str(np.dtype(dtype)) not in DTYPES:
+        if str(dtype) not in DTYPES and dtype not in (np.float32, np.float64):
             raise ValueError(f"unknown observation dtype {dtype!r}; expected one of {DTYPES}")
         self.mission, self.backend, self.render_mode = mission, backend, render_mode
         if copy is not None and copy < 0:

@@ -102,3 +102,24 @@ def test_no_exported_name_is_also_a_submodule():
     clashes = [n for n in af.__all__ if n != "__version__" and importlib.util.find_spec(f"aerosurv_fdm.{n}")]
     assert clashes == []
     assert callable(af.evaluate_policy) and callable(af.train) and callable(af.fly)
+
+
+def test_what_the_commands_call_is_api(tmp_path):
+    """The functions behind evaluate, check and keygen: the held-out default seed, the mission's YAML, keys."""
+    from aerosurv_fdm import api, seeds
+
+    mission = af.load_mission("smoke")
+    held = api.evaluate_policy(mission, "random", episodes=50)
+    assert held.seed == api.default_seed(mission) == seeds.held_out(mission.seed) and held.policy == "random"
+    again = api.evaluate_policy(mission, "random", episodes=50, seed=held.seed)
+    trained_on = api.evaluate_policy(mission, "random", episodes=50, seed=mission.seed)
+    assert np.array_equal(held.outcomes, again.outcomes) and not np.array_equal(held.steps, trained_on.steps)
+    rows = api.write_per_episode(tmp_path / "rows.csv", held).read_text().splitlines()
+    assert rows[0] == "episode,outcome,steps" and len(rows) == 51 and rows[1].split(",")[1] in held.outcome_names
+    assert "smoke" in api.mission_presets() and api.mission_path("smoke").name == "smoke.yaml"
+    (tmp_path / "m.yaml").write_text(api.mission_yaml(mission))
+    assert af.load_mission(tmp_path / "m.yaml") == mission
+    passphrase = api.make_signing_key(tmp_path / "keys" / "k", parents=True)
+    assert len(api.load_signing_key(tmp_path / "keys" / "k")) == 32 and len(passphrase) >= 16
+    with pytest.raises(af.AerosurvError, match="--parents"):
+        api.make_signing_key(tmp_path / "none" / "k")

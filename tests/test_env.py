@@ -257,3 +257,15 @@ def test_the_aec_form_passes_pettingzoo_api_test():
         env.step(None if terminated or truncated else 2)
         outcomes.add(info.get("outcome"))
     assert outcomes & {"success", "reached", "escaped", "timeout"}
+
+
+def test_supersuit_vector_copies_draw_their_own_episodes():
+    """SuperSuit's vector env (in this process and over 2 worker processes), reset without a seed."""
+    ss = pytest.importorskip("supersuit")
+    for cpus in (0, 2):
+        vector = ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(parallel_env("smoke")), 4, num_cpus=cpus)
+        try:
+            obs, _ = vector.reset()
+        finally:
+            vector.close()
+        assert len({tuple(obs[3 * k].round(9)) for k in range(4)}) == 4  # searcher_0's state in each copy
