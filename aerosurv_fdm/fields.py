@@ -7,8 +7,12 @@ checking, error messages and documentation for free.
 
 from __future__ import annotations
 
+import dataclasses
+import typing
 from dataclasses import field
-from typing import Any
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 
 def param(
@@ -26,3 +30,12 @@ def param(
         frozen = tuple(default) if isinstance(default, list) else default
         return field(default_factory=lambda: frozen, metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def with_sections(cls: type[T]) -> type[T]:
+    """Give every field of `cls` typed by a section (a dataclass) and left without a default that section's
+    defaults: a mission names each of its sections once. Apply it under `@dataclass`."""
+    for name, hint in typing.get_type_hints(cls).items():
+        if dataclasses.is_dataclass(hint) and name not in cls.__dict__:
+            setattr(cls, name, hint())
+    return cls

@@ -19,7 +19,7 @@ import yaml
 
 from aerosurv_fdm import seeds
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.fields import param
+from aerosurv_fdm.fields import param, with_sections
 from aerosurv_fdm.learn.mappo_config import MappoConfig
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.resources import data_dir
@@ -147,25 +147,26 @@ class TrainingConfig:
 
 
 @dataclass(frozen=True)
+@with_sections  # every section below defaults to its own defaults
 class Mission:
     schema_version: int = param(SCHEMA_VERSION, choices=(SCHEMA_VERSION,), doc="mission format version")
     name: str = param("unnamed", doc="label for runs and plots")
     seed: int = param(1, lo=0, doc="training seed in [0, 2**32): training draws from it, evaluation without "
                       "--seed from its held-out seed (docs/seeds.md)")
     dt_h: float = param(0.1, lo=0.0, lo_open=True, doc="decision step length")
-    area: AreaConfig = AreaConfig()
-    searchers: SearcherConfig = SearcherConfig()
-    actions: ActionConfig = ActionConfig()
-    ufv: UfvConfig = UfvConfig()
-    detection: DetectionConfig = DetectionConfig()
-    failures: FailureConfig = FailureConfig()
-    reward: RewardConfig = RewardConfig()
-    state: StateConfig = StateConfig()
-    learner: LearnerConfig = LearnerConfig()
-    training: TrainingConfig = TrainingConfig()
-    mappo: MappoConfig = MappoConfig()
-    jsbsim: JsbsimConfig = JsbsimConfig()
-    mavlink: MavlinkConfig = MavlinkConfig()
+    area: AreaConfig
+    searchers: SearcherConfig
+    actions: ActionConfig
+    ufv: UfvConfig
+    detection: DetectionConfig
+    failures: FailureConfig
+    reward: RewardConfig
+    state: StateConfig
+    learner: LearnerConfig
+    training: TrainingConfig
+    mappo: MappoConfig
+    jsbsim: JsbsimConfig
+    mavlink: MavlinkConfig
 
     @property
     def stages(self) -> tuple[StageConfig, ...]:
