@@ -123,3 +123,20 @@ def test_what_the_commands_call_is_api(tmp_path):
     assert len(api.load_signing_key(tmp_path / "keys" / "k")) == 32 and len(passphrase) >= 16
     with pytest.raises(af.AerosurvError, match="--parents"):
         api.make_signing_key(tmp_path / "none" / "k")
+
+
+def test_one_result_type_and_one_outcome_vocabulary():
+    """Flight errors are an Outcome; the evaluation loop's result is the labelled Evaluation the API returns."""
+    from aerosurv_fdm.evaluate import EvalResult
+    from aerosurv_fdm.results import Evaluation
+
+    assert EvalResult is Evaluation and af.Outcome(-1) is af.Outcome.FLIGHT_ERROR
+    part = Evaluation(np.array([1, 2, -1, -1], np.int8), np.array([3, 4, 1, 0]), 2.0, errors={2: "stall", 3: "stall"})
+    assert part.rates() == {"success_rate": 0.25, "reached_rate": 0.25, "escaped_rate": 0.0, "timeout_rate": 0.0,
+                            "flight_error_rate": 0.5}
+    assert part.outcome_names == ["success", "reached", "flight_error", "flight_error"] and part.mean_steps == 2.0
+    both = Evaluation.concat([part, part], 1.0).labelled("m", "p", "jsbsim", 3)
+    assert both.episodes == 8 and both.flight_error_rate == 0.5 and both.episodes_per_s == 8.0
+    assert list(both.to_dict()) == ["mission", "policy", "backend", "seed", "episodes", "success_rate",
+                                    "reached_rate", "escaped_rate", "timeout_rate", "flight_error_rate",
+                                    "mean_steps", "wall_s", "episodes_per_s"]
