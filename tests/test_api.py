@@ -102,3 +102,41 @@ def test_no_exported_name_is_also_a_submodule():
     clashes = [n for n in af.__all__ if n != "__version__" and importlib.util.find_spec(f"aerosurv_fdm.{n}")]
     assert clashes == []
     assert callable(af.evaluate_policy) and callable(af.train) and callable(af.fly)
+
+
+def test_what_the_commands_call_is_api(tmp_path):
+    """The functions behind evaluate, check and keygen: the held-out default seed, the mission's YAML, keys."""
+    from aerosurv_fdm import api, seeds
+
+    mission = af.load_mission("smoke")
+    held = api.evaluate_policy(mission, "random", episodes=50)
+    assert held.seed == api.default_seed(mission) == seeds.held_out(mission.seed) and held.policy == "random"
+    again = api.evaluate_policy(mission, "random", episodes=50, seed=held.seed)
+    trained_on = api.evaluate_policy(mission, "random", episodes=50, seed=mission.seed)
+    assert np.array_equal(held.outcomes, again.outcomes) and not np.array_equal(held.steps, trained_on.steps)
+    rows = api.write_per_episode(tmp_path / "rows.csv", held).read_text().splitlines()
+    assert rows[0] == "episode,outcome,steps" and len(rows) == 51 and rows[1].split(",")[1] in held.outcome_names
+    assert "smoke" in api.mission_presets() and api.mission_path("smoke").name == "smoke.yaml"
+    (tmp_path / "m.yaml").write_text(api.mission_yaml(mission))
+    assert af.load_mission(tmp_path / "m.yaml") == mission
+    passphrase = api.make_signing_key(tmp_path / "keys" / "k", parents=True)
+    assert len(api.load_signing_key(tmp_path / "keys" / "k")) == 32 and len(passphrase) >= 16
+    with pytest.raises(af.AerosurvError, match="--parents"):
+        api.make_signing_key(tmp_path / "none" / "k")
+
+
+def test_one_result_type_and_one_outcome_vocabulary():
+    """Flight errors are an Outcome; the evaluation loop's result is the labelled Evaluation the API returns."""
+    from aerosurv_fdm.evaluate import EvalResult
+    from aerosurv_fdm.results import Evaluation
+
+    assert EvalResult is Evaluation and af.Outcome(-1) is af.Outcome.FLIGHT_ERROR
+    part = Evaluation(np.array([1, 2, -1, -1], np.int8), np.array([3, 4, 1, 0]), 2.0, errors={2: "stall", 3: "stall"})
+    assert part.rates() == {"success_rate": 0.25, "reached_rate": 0.25, "escaped_rate": 0.0, "timeout_rate": 0.0,
+                            "flight_error_rate": 0.5}
+    assert part.outcome_names == ["success", "reached", "flight_error", "flight_error"] and part.mean_steps == 2.0
+    both = Evaluation.concat([part, part], 1.0).labelled("m", "p", "jsbsim", 3)
+    assert both.episodes == 8 and both.flight_error_rate == 0.5 and both.episodes_per_s == 8.0
+    assert list(both.to_dict()) == ["mission", "policy", "backend", "seed", "episodes", "success_rate",
+                                    "reached_rate", "escaped_rate", "timeout_rate", "flight_error_rate",
+                                    "mean_steps", "wall_s", "episodes_per_s"]

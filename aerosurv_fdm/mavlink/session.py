@@ -23,7 +23,7 @@ from aerosurv_fdm.mavlink.tlog import TlogWriter
 from aerosurv_fdm.mavlink.transport import Transport, memory_pair, open_link
 from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.base import Outcome
+from aerosurv_fdm.world.base import ENDINGS, Outcome
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 
 if TYPE_CHECKING:
@@ -152,7 +152,7 @@ def fly(
         "backend": backend,
         "episodes": episodes,
         "seed": seed,
-        **{f"{o.name.lower()}_rate": float(counts[o]) for o in Outcome if o != Outcome.RUNNING},
+        **{f"{o.label}_rate": float(counts[o]) for o in ENDINGS},
         "outcomes": [Outcome(o).name for o in outcomes],
         "steps": steps,
         "final_searcher_xy_km": final_xy,
