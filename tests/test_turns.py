@@ -28,11 +28,15 @@ def test_thirty_degrees_of_bank_is_the_familiar_5_66_m_s2():
     assert turns.lateral_accel_ms2(30.0) == pytest.approx(5.66, abs=0.005)
 
 
+def _accel(mission) -> float:
+    return turn_accel_ms2(mission.mavlink, mission.jsbsim.bank_limit_deg)
+
+
 def test_the_mavlink_turn_acceleration_follows_the_missions_bank_limit(make_mission):
-    assert turn_accel_ms2(make_mission()) == pytest.approx(turns.lateral_accel_ms2(30.0))
+    assert _accel(make_mission()) == pytest.approx(turns.lateral_accel_ms2(30.0))
     steep = make_mission("jsbsim: {bank_limit_deg: 45}")
-    assert turn_accel_ms2(steep) == pytest.approx(9.80665, rel=1e-12)  # tan 45 deg = 1
-    assert turn_accel_ms2(make_mission("mavlink: {turn_accel_ms2: 5.66}")) == 5.66  # a mission's own value stands
+    assert _accel(steep) == pytest.approx(9.80665, rel=1e-12)  # tan 45 deg = 1
+    assert _accel(make_mission("mavlink: {turn_accel_ms2: 5.66}")) == 5.66  # a mission's own value stands
 
 
 ANGLES = [0.0, 0.5, -0.5, math.pi, -math.pi, 3 * math.pi, -3 * math.pi, 2 * math.pi, 7.0, -7.0, 1e3, -1e3,

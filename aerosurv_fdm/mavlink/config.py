@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from aerosurv_fdm.fields import param
 from aerosurv_fdm.turns import lateral_accel_ms2
-
-if TYPE_CHECKING:
-    from aerosurv_fdm.mission import Mission
 
 
 @dataclass(frozen=True)
@@ -53,8 +49,8 @@ class MavlinkConfig:
     )
 
 
-def turn_accel_ms2(mission: Mission) -> float:
+def turn_accel_ms2(cfg: MavlinkConfig, bank_limit_deg: float) -> float:
     """GUIDED_CHANGE_HEADING param3 the pilot sends (ArduPlane: the turn's most centripetal acceleration):
     `mavlink.turn_accel_ms2` if set (runs written before it followed the bank limit hold 5.66), else a
     level turn at the mission's bank limit, jsbsim.bank_limit_deg (30 deg: 5.66 m/s^2)."""
-    return mission.mavlink.turn_accel_ms2 or lateral_accel_ms2(mission.jsbsim.bank_limit_deg)
+    return cfg.turn_accel_ms2 or lateral_accel_ms2(bank_limit_deg)

@@ -71,7 +71,7 @@ def make_pilot(
         seed,
         key,
         clock,
-        turn_accel_ms2=turn_accel_ms2(mission),
+        turn_accel_ms2=turn_accel_ms2(mission.mavlink, mission.jsbsim.bank_limit_deg),
     )
 
 
