@@ -322,7 +322,7 @@ def test_keygen_needs_parents_for_a_missing_folder(tmp_path, capsys):
 
 def test_replay_draws_one_panel_per_episode(tmp_path, capsys):
     """Defect 15: overlaid episodes, the UFV called 'ADSB 00C0DE', a title of frame counts."""
-    from aerosurv_fdm.commands.replay import read_episodes, vehicle_name
+    from aerosurv_fdm.mavlink.tlog_episodes import read_episodes, vehicle_name
 
     log = tmp_path / "flight.tlog"
     assert main(["fly", "smoke", "--policy", "pursuit", "--episodes", "2", "--guidance", "mavlink",
