@@ -14,7 +14,7 @@ from aerosurv_fdm.commands.common import add_mission_argument, load_mission, out
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("export", help="write a mission for other tools: a QGroundControl .plan")
-    add_mission_argument(p)
+    add_mission_argument(p, optional=True)
     p.add_argument("--plan", type=out_file, required=True, metavar="FILE", help="QGroundControl .plan file to write")
     p.set_defaults(func=main)
 
