@@ -104,3 +104,22 @@ def test_the_api_writes_every_format_from_a_record(tmp_path):
         assert write(record, tmp_path / name).stat().st_size > 0
     assert len(parse_acmi(tmp_path / "f.acmi").objects) == 2 * (3 + 1 + 1 + 1)  # searchers, UFV, sentinel, dest
     assert af.write_plan(mission, tmp_path / "m.plan").is_file()
+
+
+def test_the_flight_commands_import_only_the_api():
+    """commands/{fly,fly_mavlink,replay,export,flight_files}.py use the library through its front door only."""
+    import ast
+    from pathlib import Path
+
+    allowed = ("aerosurv_fdm.api", "aerosurv_fdm.results", "aerosurv_fdm.errors", "aerosurv_fdm.progress",
+               "aerosurv_fdm.commands")
+    folder = Path(af.__file__).parent / "commands"
+    for name in ("fly", "fly_mavlink", "replay", "export", "flight_files"):
+        tree = ast.parse((folder / f"{name}.py").read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("aerosurv_fdm"):
+                names = ([node.module] if node.module != "aerosurv_fdm"
+                         else [f"aerosurv_fdm.{a.name}" for a in node.names])
+                assert all(n.startswith(allowed) for n in names), (name, names)
+            elif isinstance(node, ast.Import):
+                assert not any(a.name.startswith("aerosurv_fdm") for a in node.names), name

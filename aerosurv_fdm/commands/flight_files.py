@@ -3,14 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING
 
 from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import out_file
-
-if TYPE_CHECKING:
-    from aerosurv_fdm.flightfiles.files import FlightFiles
-    from aerosurv_fdm.mission import Mission
 
 
 def add_flight_file_options(p: argparse.ArgumentParser) -> None:
@@ -25,7 +20,7 @@ def wanted(args: argparse.Namespace) -> bool:
     return bool(args.acmi or args.kml or args.html)
 
 
-def files_of(args: argparse.Namespace, mission: Mission, title: str) -> FlightFiles | None:
+def files_of(args: argparse.Namespace, mission: api.Mission, title: str) -> api.FlightFiles | None:
     """The flight files asked for (None if none), opened now: a bad path fails before anything flies."""
     if not wanted(args):
         return None

@@ -12,14 +12,11 @@ import logging
 import math
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import RUNS_DIR, plural
 from aerosurv_fdm.commands.flight_files import files_of
-
-if TYPE_CHECKING:
-    from aerosurv_fdm.mission import Mission
 
 
 def parse_speed(text: str) -> float:
@@ -93,7 +90,7 @@ def wants_mavlink(args: argparse.Namespace) -> bool:
     return bool(args.guidance or args.gcs or args.tlog or args.speed or args.signing_key or args.pilot_link)
 
 
-def run_command(args: argparse.Namespace, mission: Mission, seed: int) -> tuple[dict[str, Any], str]:
+def run_command(args: argparse.Namespace, mission: api.Mission, seed: int) -> tuple[dict[str, Any], str]:
     """`aerosurv fly` with MAVLink options: (JSON summary, human text)."""
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"

@@ -56,6 +56,9 @@ def _course(frame: LocalFrame, xy: np.ndarray, lat: np.ndarray, lon: np.ndarray)
     point keeps the one before)."""
     d = np.diff(xy, axis=0)
     heading = np.arctan2(d[:, 1], d[:, 0]) if len(d) else np.zeros(0)
+    for k in range(1, len(heading)):  # standing still (arrived, waiting): the heading it had
+        if not d[k].any():
+            heading[k] = heading[k - 1]
     heading = np.append(heading, heading[-1] if len(heading) else 0.0)
     return np.asarray(frame.true_course_deg(heading, lat, lon))
 
@@ -124,7 +127,8 @@ def kinematic_episode(mission: Mission, index: int, dec: Decisions, outcome: str
 
 
 def ufv_track(mission: Mission, ufv_xy: np.ndarray, last_f: float = 1.0) -> Track:
-    """The UFV between its decision points, at its constant speed (a leg shorter than a step: arrived)."""
+    """The UFV between its decision points, at its constant speed; `last_f` < 1: the episode ended at that
+    fraction of its last step (a detection under the simultaneous rule)."""
     frame, dt = frame_of(mission), mission.dt_h * 3600.0
     ufv_step = mission.ufv.speed_kmh * mission.dt_h
     t_pts, xy_pts = [0.0], [ufv_xy[0]]
@@ -138,6 +142,9 @@ def ufv_track(mission: Mission, ufv_xy: np.ndarray, last_f: float = 1.0) -> Trac
         for j in range(1, n + 1):
             t_pts.append((k + frac * j / n) * dt)
             xy_pts.append(a + (b - a) * j / n)
+    if end > 0 and last_f == 1.0 and t_pts[-1] < end * dt - 1e-6:  # a short last leg (arrived, or the paper
+        t_pts.append(end * dt)  # rule's detection before the UFV moved): it holds there to the end of the step
+        xy_pts.append(ufv_xy[end])
     xy = np.array(xy_pts)
     lat, lon = _geo(frame, xy)
     alt = np.full(len(xy), mission.mavlink.ufv_alt_m)
