@@ -45,6 +45,12 @@ def jsbsim(tmp_path_factory):
             "--out", str(tmp / "logs"), "--acmi", str(tmp / "f.acmi"), "--kml", str(tmp / "f.kml"),
             "--html", str(tmp / "f.html"), "--quiet"]
     assert main(argv) == 0
+    # the same mission over MAVLink (direct guidance, two steps), then its tlog replayed
+    argv = ["fly", "smoke", "--policy", "pursuit", "--episodes", "1", "--seed", "3", "--set", "failures.t_max=2",
+            "--tlog", str(tmp / "m.tlog"), "--out", str(tmp / "mlogs"), "--acmi", str(tmp / "m.acmi"), "--quiet"]
+    assert main(argv) == 0
+    assert main(["replay", str(tmp / "m.tlog"), "--mission", "smoke", "--out", str(tmp / "r.png"),
+                 "--acmi", str(tmp / "r.acmi"), "--html", str(tmp / "r.html")]) == 0
     return tmp
 
 
@@ -155,3 +161,23 @@ def test_the_same_jsbsim_flight_in_every_format(jsbsim):
         kml_points = [(t, lat, lon) for t, lat, lon, _ in kml[0][f"{name} (episode 0)"]]
         assert _agree(rows, kml_points, CSV_DEG + KML_DEG, f"KML {name}") == 361
         assert _agree(rows, html_track(html, name, 0), CSV_DEG + HTML_DEG, f"HTML {name}", every=False) >= 36
+
+
+def test_the_same_jsbsim_flight_over_mavlink_and_replayed(jsbsim):
+    import aerosurv_fdm as af
+
+    flown, replayed = parse_acmi(jsbsim / "m.acmi"), parse_acmi(jsbsim / "r.acmi")
+    tlog = tlog_positions(jsbsim / "m.tlog")
+    record = af.read_tlog(jsbsim / "m.tlog", af.load_mission("smoke"))
+    assert [e.outcome for e in record.episodes] == ["timeout"] and len(tlog) == 1
+    for i in (1, 2, 3):
+        rows = _csv(jsbsim / "mlogs" / f"episode000-searcher{i}.csv")
+        name = f"searcher {i}"
+        assert len(rows) == 721  # 1 Hz over two 0.1 h steps
+        assert _agree(rows, acmi_track(flown, name, 0), CSV_DEG + ACMI_DEG, f"fly ACMI {name}") == 721
+        # the tlog holds the decision points but the last: t = 0 and 360 s
+        assert _agree(rows, tlog[0][i], CSV_DEG + 1e-7, f"tlog {name}", every=False) == 2
+        assert _agree(rows, acmi_track(replayed, name, 0), CSV_DEG + 1e-7 + ACMI_DEG, f"replay ACMI {name}",
+                      every=False) == 2
+        (track,) = [t for t in record.episodes[0].tracks if t.name == name]
+        assert list(track.t_s) == [0.0, 360.0]

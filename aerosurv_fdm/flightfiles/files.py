@@ -1,5 +1,5 @@
-"""The flight files a flight writes as it goes: ACMI appended per episode, KML rewritten per episode, HTML at
-the end, and whatever was flown of an episode that stopped part-way written on close.
+"""The flight files a flight writes as it goes: ACMI and KML appended per episode (each a whole file after every
+episode), HTML at the end, and whatever was flown of an episode that stopped part-way written on close.
 
 Why: a long flight that fails (a crash in JSBSim, a lost pilot, Ctrl-C) must still leave files a viewer
 opens; every path is opened before the first episode, so a bad path fails before anything is flown.
@@ -11,6 +11,7 @@ from pathlib import Path
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.flightfiles.acmi import AcmiWriter
+from aerosurv_fdm.flightfiles.kml import KmlWriter
 from aerosurv_fdm.flightfiles.record import EpisodeRecord, FlightRecord
 
 
@@ -32,8 +33,7 @@ class FlightFiles:
         self.record = record
         self.acmi, self.kml, self.html = (check_path(p) if p else None for p in (acmi, kml, html))
         self._acmi = AcmiWriter(self.acmi, record) if self.acmi else None
-        if self.kml:
-            self._write_kml()
+        self._kml = KmlWriter(self.kml, record) if self.kml else None
         if self.html:
             self.html.open("a").close()  # unwritable: fail now, not after the flight
         self._closed = False
@@ -44,15 +44,9 @@ class FlightFiles:
 
     def add(self, ep: EpisodeRecord) -> None:
         self.record.episodes.append(ep)
-        if self._acmi:
-            self._acmi.add(ep)
-        if self.kml:
-            self._write_kml()
-
-    def _write_kml(self) -> None:
-        from aerosurv_fdm.flightfiles.kml import write_kml
-
-        write_kml(self.kml, self.record)
+        for writer in (self._acmi, self._kml):
+            if writer:
+                writer.add(ep)
 
     def close(self, partial: EpisodeRecord | None = None) -> None:
         """Finish every file; `partial` is the episode that was being flown when the flight stopped."""
@@ -63,8 +57,9 @@ class FlightFiles:
             if partial is not None and partial.tracks and any(len(t) for t in partial.tracks):
                 self.add(partial)
         finally:
-            if self._acmi:
-                self._acmi.close()
+            for writer in (self._acmi, self._kml):
+                if writer:
+                    writer.close()
             if self.html:
                 from aerosurv_fdm.flightfiles.html_replay import write_html
 

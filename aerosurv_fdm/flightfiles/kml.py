@@ -71,17 +71,48 @@ def episode_folder(record: FlightRecord, ep: EpisodeRecord) -> str:
     return "".join(parts)
 
 
-def kml_text(record: FlightRecord) -> str:
+def _head(record: FlightRecord) -> str:
     styles = "".join(_style(role) for role in COLOURS)
-    folders = "\n".join(episode_folder(record, ep) for ep in record.episodes)
     return (f'<?xml version="1.0" encoding="UTF-8"?>\n<kml xmlns="{KML_NS}" xmlns:gx="{GX_NS}"><Document>'
-            f"<name>{escape(record.title)}</name>{styles}\n{folders}\n</Document></kml>\n")
+            f"<name>{escape(record.title)}</name>{styles}\n")
+
+
+TAIL = "</Document></kml>\n"
+
+
+class KmlWriter:
+    """A KML file that is a whole document after every episode: each `add` writes the episode's folder over
+    the closing tags and writes them again after it (never the whole file again)."""
+
+    def __init__(self, path: str | Path, record: FlightRecord) -> None:
+        self.path, self.record = Path(path), record
+        self._file = self.path.open("w+", encoding="utf-8", newline="\n")
+        self._file.write(_head(record))
+        self._end = self._file.tell()
+        self._finish()
+
+    def _finish(self) -> None:
+        self._file.write(TAIL)
+        self._file.truncate()
+        self._file.flush()
+
+    def add(self, ep: EpisodeRecord) -> None:
+        self._file.seek(self._end)
+        self._file.write(episode_folder(self.record, ep) + "\n")
+        self._end = self._file.tell()
+        self._finish()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def kml_text(record: FlightRecord) -> str:
+    folders = "".join(episode_folder(record, ep) + "\n" for ep in record.episodes)
+    return _head(record) + folders + TAIL
 
 
 def write_kml(path: str | Path, record: FlightRecord) -> Path:
-    """The record as one KML file (written whole through a temporary file: never half a document)."""
+    """The whole record as one KML file."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(kml_text(record), encoding="utf-8")
-    tmp.replace(path)
+    path.write_text(kml_text(record), encoding="utf-8")
     return path
