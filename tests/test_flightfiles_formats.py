@@ -181,3 +181,20 @@ def test_the_same_jsbsim_flight_over_mavlink_and_replayed(jsbsim):
                       every=False) == 2
         (track,) = [t for t in record.episodes[0].tracks if t.name == name]
         assert list(track.t_s) == [0.0, 360.0]
+
+
+def test_a_detection_names_a_searcher_within_the_detection_radius(kinematic):
+    mission = mission_mod.load("smoke")
+    acmi = parse_acmi(kinematic / "f.acmi")
+    starts = acmi_episode_starts(acmi)
+    found = 0
+    for t, ev in acmi.events:
+        if " detection by " not in ev:
+            continue
+        episode = int(ev.split("episode ")[1].split(":")[0])
+        who = ev.split(" by ")[1].split(" after")[0]
+        ufv = acmi_track(acmi, "UFV", episode)[-1]
+        searcher = {round(p[0], 1): p for p in acmi_track(acmi, who, episode)}[round(t - starts[episode], 1)]
+        assert distance_m(ufv[1], ufv[2], searcher[1], searcher[2]) <= mission.detection.radius_km * 1000.0 * 1.01
+        found += 1
+    assert found >= 1

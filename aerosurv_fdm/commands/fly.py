@@ -36,7 +36,8 @@ WORLD_NAMES = {"jsbsim": "JSBSim", "kinematic": "the kinematic world"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("fly", help="fly episodes in JSBSim: per-searcher CSV logs, JSBSim-vs-kinematic PNGs")
+    p = sub.add_parser("fly", help="fly episodes in JSBSim: per-searcher CSV logs, JSBSim-vs-kinematic PNGs, "
+                                        "flight files (--acmi, --kml, --html)")
     add_mission_argument(p)
     p.add_argument("--policy", required=True, help="random | pursuit | intercept | RUN_DIR | CHECKPOINT")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")

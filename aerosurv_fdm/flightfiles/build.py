@@ -167,7 +167,7 @@ def _episode(mission: Mission, index: int, outcome: str, steps: int, tracks: lis
                        destination=dest, entry=entry)
     ufv = ep.track(UFV)[0]
     ev = end_event(outcome, float(ufv.t_s[-1]) if outcome == "success" else ep.duration_s,
-                   float(ufv.lat_deg[-1]), float(ufv.lon_deg[-1]), steps)
+                   float(ufv.lat_deg[-1]), float(ufv.lon_deg[-1]), steps, ep.track(SEARCHER))
     if ev is not None:
         ep.events.append(ev)
     return ep

@@ -76,7 +76,8 @@ def record_from_tlog(episodes: list[Episode], cfg: MavlinkConfig, title: str,
         if ep.ufv_samples:
             last = ep.ufv_samples[-1]
             t_end = last.t_s if ep.outcome == "success" else out.duration_s
-            if (ev := end_event(ep.outcome, t_end, last.lat_deg, last.lon_deg, ep.steps)) is not None:
+            ev = end_event(ep.outcome, t_end, last.lat_deg, last.lon_deg, ep.steps, out.track(SEARCHER))
+            if ev is not None:
                 out.events.append(ev)
         record.episodes.append(out)
     return record

@@ -122,9 +122,19 @@ def ring(lat_deg: float, lon_deg: float, radius_m: float, points: int = 72) -> l
     return out
 
 
-def end_event(outcome: str, t_s: float, lat: float, lon: float, steps: int) -> Event | None:
-    """The event that ends an episode with this outcome, at the UFV's last position."""
+def end_event(outcome: str, t_s: float, lat: float, lon: float, steps: int,
+              searchers: list[Track] = ()) -> Event | None:
+    """The event that ends an episode with this outcome, at the UFV's last position; a detection names the
+    searcher nearest the UFV then."""
     kind = END_EVENTS.get(outcome)
     if kind is None:
         return None
-    return Event(t_s, kind, f"{kind} after {steps} steps", lat, lon, subject="UFV")
+    by = ""
+    if kind == "detection" and searchers:
+        def gap(tr: Track) -> float:
+            k = int(np.argmin(np.abs(tr.t_s - t_s)))
+            dlon = (tr.lon_deg[k] - lon) * math.cos(math.radians(lat))
+            return float(np.hypot(tr.lat_deg[k] - lat, dlon))
+
+        by = f" by {min(searchers, key=gap).name}"
+    return Event(t_s, kind, f"{kind}{by} after {steps} steps", lat, lon, subject="UFV")
