@@ -124,8 +124,10 @@ def flight_record(mission: Mission, policy: Policy | str | Path, *, episodes: in
     """Fly the first `episodes` seeded episodes on `backend` ('kinematic' or 'jsbsim') and keep them as a record."""
     from aerosurv_fdm.parallel import Workers
 
-    files = flight_files(mission, f"{mission.name}, policy {policy}")
-    fly_logged(mission, policy, backend=backend, episodes=episodes, seed=seed, workers=Workers(workers), files=files)
+    name = _name(policy)
+    files = flight_files(mission, f"{mission.name}, policy {name}")
+    fly_logged(mission, policy, backend=backend, episodes=episodes, seed=seed, workers=Workers(workers), files=files,
+               name=name)
     return files.record
 
 
@@ -189,7 +191,7 @@ def fly_logged(mission: Mission, policy: Policy | str | Path, *, backend: str = 
     from aerosurv_fdm.flylog import fly_direct
     from aerosurv_fdm.parallel import Workers
 
-    return fly_direct(mission, _policy(mission, policy), name or str(policy), backend, episodes,
+    return fly_direct(mission, _policy(mission, policy), name or _name(policy), backend, episodes,
                       mission.seed if seed is None else seed, workers or Workers(1),
                       Path(out) if out is not None else None, files, on_episode)
 
@@ -211,7 +213,7 @@ def fly_mavlink_logged(mission: Mission, policy: Policy | str | Path, opts: FlyO
     """`aerosurv fly` over MAVLink (the fleet, its links, the pilot, the tlog) with the same logs and files."""
     from aerosurv_fdm.flylog import fly_mavlink
 
-    return fly_mavlink(mission, _policy(mission, policy), name or str(policy), opts, backend, episodes,
+    return fly_mavlink(mission, _policy(mission, policy), name or _name(policy), opts, backend, episodes,
                        mission.seed if seed is None else seed, Path(out) if out is not None else None, files,
                        on_episode, notify)
 
@@ -253,6 +255,10 @@ def outcome_name(code: int) -> str:
     from aerosurv_fdm.evaluate import outcome_name as name
 
     return name(code)
+
+
+def _name(policy: Policy | str | Path) -> str:
+    return str(policy) if isinstance(policy, (str, Path)) else type(policy).__name__
 
 
 def _policy(mission: Mission, policy: Policy | str | Path) -> Policy:
