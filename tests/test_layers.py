@@ -14,10 +14,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "aerosurv_fdm"
 ALLOWED = {"aerosurv_fdm.api", "aerosurv_fdm.results", "aerosurv_fdm.errors", "aerosurv_fdm.progress"}
-THIN = ("evaluate", "check", "pilot", "keygen", "workers", "common")  # the lead extends it to every command
-KNOWN_CIRCLES: set[frozenset[str]] = {  # a circle another change removes; the list empties as they land
-    frozenset({"aerosurv_fdm.commands.fly", "aerosurv_fdm.commands.fly_mavlink"}),
-}
+THIN = tuple(sorted(p.stem for p in (Path(__file__).parent.parent / "aerosurv_fdm" / "commands").glob("*.py")
+                    if p.stem != "__init__"))
 
 
 def _modules() -> dict[str, Path]:
@@ -93,7 +91,7 @@ def test_the_circle_finder_finds_a_circle():
 
 def test_no_import_circle():
     found = circles({name: imports(name) for name in MODULES})
-    assert found <= KNOWN_CIRCLES, sorted(map(sorted, found - KNOWN_CIRCLES))
+    assert not found, sorted(map(sorted, found))
 
 
 @pytest.mark.parametrize("command", THIN)

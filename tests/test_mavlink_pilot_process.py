@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import seeds
 from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.mavlink.signing import generate
 from aerosurv_fdm.policies.resolve import make_policy
@@ -84,7 +85,7 @@ def test_external_signed_pilot_matches_direct(tmp_path):
     flown = json.loads(fleet_out.strip().splitlines()[-1])
     piloted = json.loads(pilot_out.strip().splitlines()[-1])
     mission = mission_mod.load("quickstart")
-    direct = fly(mission, make_policy("intercept", mission), FlyOptions(), EPISODES, seed=mission.seed)
+    direct = fly(mission, make_policy("intercept", mission), FlyOptions(), EPISODES, seed=seeds.held_out(mission.seed))
     assert flown["outcomes"] == direct["outcomes"] and flown["steps"] == direct["steps"]
     assert flown["counters"].get("missed_decisions", 0) == 0
     assert piloted["decisions"] == sum(direct["steps"])

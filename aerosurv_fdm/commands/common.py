@@ -104,8 +104,8 @@ def load_mission(args: argparse.Namespace) -> Mission:
 
 
 def seed_of(args: argparse.Namespace, mission: Mission) -> int:
-    """--seed, or the mission's own seed (fly's default; evaluate and pilot default to `api.default_seed`)."""
-    return mission.seed if args.seed is None else args.seed
+    """--seed, or the held-out evaluation seed of the mission (`api.default_seed`, as every command defaults to)."""
+    return api.default_seed(mission, args.seed)
 
 
 def emit(args: argparse.Namespace, result: dict[str, Any], text: str) -> None:
