@@ -29,7 +29,7 @@ ACMI_DEG, KML_DEG, HTML_DEG, CSV_DEG = 1e-7, 1e-7, 1e-5, 1e-7  # each format's r
 @pytest.fixture(scope="module")
 def kinematic(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("kinematic")
-    argv = ["fly", "smoke", "--policy", "pursuit", "--backend", "kinematic", "--episodes", str(EPISODES),
+    argv = ["fly", "smoke", "--policy", "pursuit", "--backend", "kinematic", "--episodes", str(EPISODES), "--seed", "7",
             "--tlog", str(tmp / "f.tlog"), "--out", str(tmp / "logs"), "--acmi", str(tmp / "f.acmi"),
             "--kml", str(tmp / "f.kml"), "--html", str(tmp / "f.html"), "--quiet"]
     assert main(argv) == 0

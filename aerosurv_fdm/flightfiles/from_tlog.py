@@ -43,18 +43,18 @@ def _area(episodes: list[Episode], cfg: MavlinkConfig, mission: Mission | None) 
         lat, lon = float(np.mean([s.lat_deg for s in pts])), float(np.mean([s.lon_deg for s in pts]))
     frame = LocalFrame(lat, lon)
     firsts = [ep.ufv_samples[0] for ep in episodes if ep.ufv_samples]
-    radius = max((math.hypot(*frame.point_to_plane(s.lat_deg, s.lon_deg)) * 1000.0 for s in firsts), default=0.0)
+    radius = max((math.hypot(*frame.point_plane_rotation(s.lat_deg, s.lon_deg)[:2]) * 1000.0 for s in firsts), default=0.0)
     return lat, lon, radius, 0.0
 
 
 def _destination(frame: LocalFrame, first: Sample) -> tuple[float, float] | None:
-    x, y = frame.point_to_plane(first.lat_deg, first.lon_deg)
+    x, y, _ = frame.point_plane_rotation(first.lat_deg, first.lon_deg)
     h = float(frame.plane_heading(first.course_deg, first.lat_deg, first.lon_deg))
     ux, uy = math.cos(h), math.sin(h)
     d = -2.0 * (x * ux + y * uy)
     if d <= 0.0:
         return None
-    return frame.point_to_geodetic(x + d * ux, y + d * uy)
+    return frame.point_geodetic_rotation(x + d * ux, y + d * uy)[:2]
 
 
 def record_from_tlog(episodes: list[Episode], cfg: MavlinkConfig, title: str,
