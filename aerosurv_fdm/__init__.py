@@ -31,7 +31,7 @@ _HOMES = {
     "Flight": "aerosurv_fdm.results",
     "Trained": "aerosurv_fdm.pipeline",
     "RunResult": "aerosurv_fdm.pipeline",
-    "TrainingSummary": "aerosurv_fdm.learn.trainer",
+    "TrainingSummary": "aerosurv_fdm.learn.run_folder",
 }
 
 __all__ = ["__version__", *_HOMES]

@@ -8,7 +8,7 @@ matplotlib, JSBSim, torch) load only when a function that needs them is called.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,8 +20,11 @@ from aerosurv_fdm.results import FLIGHT_FIELDS, Evaluation, Flight
 
 if TYPE_CHECKING:
     from aerosurv_fdm.evaluate import EvalResult
-    from aerosurv_fdm.pipeline import Trained, TrainingProgress
+    from aerosurv_fdm.learn.registry import Trainer
+    from aerosurv_fdm.parallel import Ticker, Workers
+    from aerosurv_fdm.pipeline import RunResult, Trained, TrainingProgress
     from aerosurv_fdm.policies import Policy
+    from aerosurv_fdm.sweep import Run
     from aerosurv_fdm.world.base import World
 
 
@@ -59,11 +62,10 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
     folder's run (to the result an uninterrupted run gives). Returns the summary and the trained policy, the
     one `run_pipeline` evaluates.
     """
-    from aerosurv_fdm.learn.trainer import default_run_dir
-    from aerosurv_fdm.pipeline import LEARNERS
+    from aerosurv_fdm.pipeline import train as train_learner
 
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
-    return LEARNERS[mission.training.learner](mission, run_dir, episodes, progress, resume=resume)
+    return train_learner(mission, run_dir, episodes, progress, resume=resume)
 
 
 def evaluate_policy(mission: Mission, policy: Policy | str | Path, *, episodes: int = 1000, seed: int | None = None,
@@ -106,3 +108,77 @@ def _run(mission: Mission, policy: Policy | str | Path, backend: str, episodes: 
     task = evaluate.EvalTask(mission, backend, policy, draw_episodes(rng(seed, "episodes"), episodes), seed,
                              record=record, recorder=recorder)
     return evaluate.run(task, parallel.Workers(workers))[0]
+
+
+# training, runs and sweeps --------------------------------------------------------------------------------
+# What `aerosurv train`, `run` and `sweep` do, as functions: the commands call these and nothing below them.
+
+def learner_names() -> tuple[str, ...]:
+    """The registered learners (`--learner` choices): 'psev', 'mappo', and any added to `learn.registry`."""
+    from aerosurv_fdm.learn import registry
+
+    return registry.names()
+
+
+def training_devices() -> tuple[str, ...]:
+    """Where a network learner may run (`--device` choices): auto, cpu, cuda."""
+    from aerosurv_fdm.learn.mappo_config import DEVICES
+
+    return DEVICES
+
+
+def default_run_dir(mission: Mission) -> Path:
+    """runs/<mission>__s<seed>: the run folder of a mission and seed unless told otherwise."""
+    from aerosurv_fdm.learn.run_folder import default_run_dir as folder_of
+
+    return folder_of(mission)
+
+
+def with_seed(mission: Mission, seed: int | None) -> Mission:
+    """The mission with its (training) root seed replaced; None keeps it."""
+    from aerosurv_fdm.learn.run_folder import with_seed as replaced
+
+    return replaced(mission, seed)
+
+
+def make_trainer(mission: Mission, run_dir: str | Path, *, learner: str | None = None, episodes: int | None = None,
+                 progress: TrainingProgress | None = None, device: str | None = None) -> Trainer:
+    """The trainer of the registered `learner` (default: the mission's `training.learner`) into `run_dir`:
+    `intro()` (a line to say first, or None), `run(resume)` -> TrainingSummary, then `policy(greedy)`."""
+    from aerosurv_fdm.learn import registry
+
+    spec = registry.get(learner or mission.training.learner)
+    return spec.build(mission, Path(run_dir), episodes, progress, device=device)
+
+
+def run_pipeline(mission: Mission, run_dir: str | Path | None = None, *, workers: Workers | None = None,
+                 **options: Any) -> RunResult:
+    """`aerosurv run`: train (resuming), evaluate beside the baselines, fly and draw; see `pipeline.run_pipeline`.
+    `workers` (parallel.Workers) runs every evaluation on Ray workers like `aerosurv evaluate --workers`."""
+    from aerosurv_fdm import pipeline
+
+    return pipeline.run_pipeline(mission, None if run_dir is None else Path(run_dir), workers=workers, **options)
+
+
+def plan_sweep(mission: str | Path, overrides: Iterable[str], seeds: str, grid: list[str], out: str | Path,
+               episodes: int | None = None, eval_episodes: int = 5000) -> list[Run]:
+    """Every (grid point, seed) run of a sweep (`seeds` as '1-5', `grid` as ['key=v1,v2']), validated up front."""
+    from aerosurv_fdm import sweep
+
+    return sweep.plan(mission, tuple(overrides), sweep.parse_seeds(seeds), sweep.parse_grid(grid), Path(out),
+                      episodes, eval_episodes)
+
+
+def run_sweep(runs: list[Run], workers: Workers, progress: Ticker | None = None) -> Iterator[dict[str, Any]]:
+    """Train and evaluate every run (finished ones are read back), yielding each run's record in plan order."""
+    from aerosurv_fdm import sweep
+
+    return sweep.execute(runs, workers, progress)
+
+
+def write_sweep_report(out: str | Path, runs: list[Run], records: list[dict[str, Any]], seeds: str,
+                       grid: list[str], eval_episodes: int) -> tuple[dict[str, Any], str]:
+    """The sweep's table (sweep.csv, sweep.json) and curves (learning_curves.png): (summary, printed text)."""
+    from aerosurv_fdm import sweep
+
+    return sweep.write_report(Path(out), runs, records, seeds, sweep.parse_grid(grid), eval_episodes)

@@ -2,29 +2,29 @@
 
 Why a function: a notebook, a sweep or a test runs the same job the CLI does and reads typed results
 instead of parsing text. The learner is a step of its own (`Learner`): any learner that trains a mission
-into a run folder and hands back a policy plugs in; the paper's PSw/EV is the default.
+into a run folder and hands back a policy plugs in; by default it is the one the mission's
+`training.learner` names in `learn.registry` (PSw/EV or MAPPO). Every evaluation is an
+`evaluate.EvalTask`, so it runs in this process or on Ray workers alike.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
-from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.learn.report import plot_curve, read_metrics
-from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir
+from aerosurv_fdm import evaluate, parallel, seeds
+from aerosurv_fdm.learn import registry
+from aerosurv_fdm.learn.registry import TrainingProgress
+from aerosurv_fdm.learn.report import plot_curve
+from aerosurv_fdm.learn.run_folder import CURVE_FILE, TrainingSummary, default_run_dir, read_metrics
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.baselines import BASELINES
 from aerosurv_fdm.results import Evaluation
-from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.backends import make_world
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 
-TrainingProgress = Callable[[int, int, float], None]  # (episodes done, episodes planned, last block's success)
+__all__ = ["Learner", "RunResult", "Trained", "TrainingProgress", "run_pipeline", "train"]
 
 
 @dataclass(frozen=True)
@@ -42,25 +42,14 @@ class Learner(Protocol):
                  progress: TrainingProgress | None) -> Trained: ...
 
 
-def psev(mission: Mission, run_dir: Path, episodes: int | None = None,
-         progress: TrainingProgress | None = None, resume: bool = True) -> Trained:
-    """The paper's learner: PSw/EV on the RBF network (resumes an interrupted or finished run folder)."""
-    trainer = Trainer(mission, run_dir, episodes=episodes, progress=progress)
+def train(mission: Mission, run_dir: Path, episodes: int | None = None, progress: TrainingProgress | None = None,
+          resume: bool = True, learner: str | None = None, **options: Any) -> Trained:
+    """Train with the registered learner `learner` (default: the mission's `training.learner`), resuming the
+    folder's run unless `resume` is False; its policy is the one it is evaluated as (MAPPO's greedy)."""
+    spec = registry.get(learner or mission.training.learner)
+    trainer = spec.build(mission, run_dir, episodes, progress, **options)
     summary = trainer.run(resume=resume)
-    return Trained(summary, trainer.policy())
-
-
-def mappo(mission: Mission, run_dir: Path, episodes: int | None = None,
-          progress: TrainingProgress | None = None, resume: bool = True) -> Trained:
-    """The deep cooperative learner (torch); its policy plays the argmax action, as it is evaluated."""
-    from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
-
-    trainer = MappoTrainer(mission, run_dir, episodes=episodes, progress=progress)
-    summary = trainer.run(resume=resume)
-    return Trained(summary, trainer.policy(greedy=True))
-
-
-LEARNERS: dict[str, Learner] = {"psev": psev, "mappo": mappo}  # by the mission's training.learner
+    return Trained(summary, trainer.policy(greedy=spec.greedy_eval))
 
 
 @dataclass(frozen=True)
@@ -71,7 +60,7 @@ class RunResult:
     seed: int
     run_dir: Path
     training: TrainingSummary
-    eval_seed: int  # root seed of the evaluation episodes (the mission's + 1: none seen in training)
+    eval_seed: int  # root seed of the evaluation episodes (seeds.held_out: none seen in training)
     evaluations: dict[str, Evaluation]  # "trained" and every baseline, on the same episodes
     flights: Evaluation | None  # the trained policy on the first evaluation episodes, in JSBSim
     pictures: tuple[Path, ...]
@@ -90,32 +79,33 @@ class RunResult:
 
 def run_pipeline(mission: Mission, run_dir: Path | None = None, *, episodes: int | None = None,
                  eval_episodes: int = 5000, plot_episodes: int = 3, fly_episodes: int = 2,
-                 learner: Learner | None = None, progress: TrainingProgress | None = None) -> RunResult:
-    """Train (or resume) `mission` into `run_dir`, evaluate the result beside the baselines on fresh seeded
-    episodes, fly the first `fly_episodes` of them in JSBSim and draw the first `plot_episodes` of each.
+                 learner: Learner | None = None, progress: TrainingProgress | None = None,
+                 workers: parallel.Workers | None = None) -> RunResult:
+    """Train (or resume) `mission` into `run_dir`, evaluate the result beside the baselines on held-out
+    seeded episodes, fly the first `fly_episodes` of them in JSBSim and draw the first `plot_episodes` of each.
 
-    `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's training plan; `learner` to
-    the one the mission's `training.learner` names.
+    `run_dir` defaults to runs/<mission>__s<seed>; `episodes` to the mission's plan; `learner` to the one the
+    mission's `training.learner` names; `workers` (default: this process) runs every evaluation, Ray included.
     """
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
-    trained = (learner or LEARNERS[mission.training.learner])(mission, run_dir, episodes, progress)
-    eval_seed = mission.seed + 1
+    trained = (learner or train)(mission, run_dir, episodes, progress)
+    eval_seed = seeds.held_out(mission.seed)
     episode_set = draw_episodes(rng(eval_seed, "episodes"), eval_episodes)
-    sentinel = Sentinel.for_mission(mission)
     policies: dict[str, Policy] = {"trained": trained.policy, **{n: cls(mission) for n, cls in BASELINES.items()}}
+    workers = workers or parallel.Workers(1)
 
     def on(backend: str, name: str, count: int) -> Evaluation:
-        result = evaluate(partial(make_world, mission, backend), policies[name], sentinel,
-                          episode_set.take(slice(0, count)), eval_seed, batch=100_000 if backend == "kinematic" else 1,
-                          record=plot_episodes if backend == "kinematic" else count)
+        task = evaluate.EvalTask(mission, backend, policies[name], episode_set.take(slice(0, count)), eval_seed,
+                                 record=plot_episodes if backend == "kinematic" else count)
+        result, _ = evaluate.run(task, workers)
         return Evaluation.of(result, mission.name, name, backend, eval_seed)
 
     evaluations = {name: on("kinematic", name, eval_episodes) for name in policies}
     flights = on("jsbsim", "trained", min(fly_episodes, eval_episodes)) if fly_episodes else None
     pictures = _draw(mission, run_dir / "episodes", evaluations, flights) if plot_episodes or flights else ()
-    curve = run_dir / "learning_curve.png"
+    curve = run_dir / CURVE_FILE
     if curve.is_file():  # redrawn with the baselines' success on the same evaluation, so the gap is in sight
-        plot_curve(curve, read_metrics(run_dir / "metrics.csv"),
+        plot_curve(curve, read_metrics(run_dir),
                    f"{mission.name}, seed {mission.seed}: {mission.training.learner} against the baselines",
                    {name: ev.success_rate for name, ev in evaluations.items() if name != "trained"})
     return RunResult(mission=mission.name, seed=mission.seed, run_dir=run_dir, training=trained.summary,

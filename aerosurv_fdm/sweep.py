@@ -10,29 +10,25 @@ workers like any other independent work, with the same numbers as a serial sweep
 from __future__ import annotations
 
 import csv
-import hashlib
+import io
 import itertools
 import json
-import os
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from aerosurv_fdm import evaluate, parallel, seeds
 from aerosurv_fdm import mission as mission_mod
-from aerosurv_fdm import parallel
 from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.evaluate import evaluate
-from aerosurv_fdm.learn.trainer import with_seed
+from aerosurv_fdm.learn.run_folder import METRICS_FILE, read_metrics, with_seed
 from aerosurv_fdm.mission import Mission
-from aerosurv_fdm.pipeline import LEARNERS, TrainingProgress
-from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.backends import make_world
+from aerosurv_fdm.pipeline import TrainingProgress, train
+from aerosurv_fdm.storage import atomic_write_text, mission_hash
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 
 RESULT = "evaluation.json"  # a run folder holding it (for the same mission and plan) is a finished run
@@ -135,25 +131,16 @@ def plan(mission: str | Path, overrides: tuple[str, ...], seeds: list[int], grid
     return runs
 
 
-def _hash(mission: Mission) -> str:
-    return hashlib.sha256(mission_mod.dumps(mission).encode()).hexdigest()
-
-
 def finished(run: Run) -> dict[str, Any] | None:
     """The run's evaluation record if the folder holds a finished run of exactly this mission and plan."""
     try:
         record = json.loads((run.run_dir / RESULT).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    same = (record.get("mission_hash") == _hash(run.mission) and record.get("episodes") == run.planned
-            and record.get("eval_episodes") == run.eval_episodes)
+    same = (record.get("mission_hash") == mission_hash(run.mission) and record.get("episodes") == run.planned
+            and record.get("eval_episodes") == run.eval_episodes
+            and record.get("eval_seed") == seeds.held_out(run.mission.seed))
     return record if same else None
-
-
-def read_metrics(run_dir: Path) -> list[dict[str, float]]:
-    """metrics.csv of a run folder as numbers (one row per block or rollout)."""
-    with open(run_dir / "metrics.csv", encoding="utf-8") as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
 def _report(run: Run, progress: parallel.Ticker | None) -> TrainingProgress | None:
@@ -169,23 +156,22 @@ def train_and_evaluate(run: Run, progress: parallel.Ticker | None = None) -> dic
     record = finished(run)
     if record is not None:
         return {**record, "status": "finished before"}
-    before = int(read_metrics(run.run_dir)[-1]["episode_end"]) if (run.run_dir / "metrics.csv").exists() else 0
-    trained = LEARNERS[run.mission.training.learner](run.mission, run.run_dir, run.episodes, _report(run, progress))
+    before = int(read_metrics(run.run_dir)[-1]["episode_end"]) if (run.run_dir / METRICS_FILE).exists() else 0
+    trained = train(run.mission, run.run_dir, run.episodes, _report(run, progress))
     rows = read_metrics(run.run_dir)
+    eval_seed = seeds.held_out(run.mission.seed)  # episodes the training never saw, as `aerosurv run` does
     record = {"mission": run.mission.name, "point": dict(run.point), "seed": run.mission.seed,
-              "learner": run.mission.training.learner, "mission_hash": _hash(run.mission),
-              "episodes": run.planned, "eval_episodes": run.eval_episodes, "run_dir": str(run.run_dir),
-              "final_block": {o: rows[-1][f"{o}_rate"] for o in OUTCOMES},
+              "learner": run.mission.training.learner, "mission_hash": mission_hash(run.mission),
+              "episodes": run.planned, "eval_episodes": run.eval_episodes, "eval_seed": eval_seed,
+              "run_dir": str(run.run_dir), "final_block": {o: rows[-1][f"{o}_rate"] for o in OUTCOMES},
               "curve": [[int(r["episode_end"]), r["success_rate"]] for r in rows], "evaluation": None}
     if run.eval_episodes:
-        seed = run.mission.seed + 1  # episodes the training never saw, as `aerosurv run` does
+        task = evaluate.EvalTask(run.mission, "kinematic", trained.policy,
+                                 draw_episodes(rng(eval_seed, "episodes"), run.eval_episodes), eval_seed)
         with deferred_interrupt():  # Ctrl-C after the evaluation (seconds), never inside a compiled kernel
-            result = evaluate(partial(make_world, run.mission), trained.policy, Sentinel.for_mission(run.mission),
-                              draw_episodes(rng(seed, "episodes"), run.eval_episodes), seed)
-        record["evaluation"] = {o: result.rates()[f"{o}_rate"] for o in OUTCOMES} | {"seed": seed}
-    tmp = run.run_dir / f"{RESULT}.tmp"
-    tmp.write_text(json.dumps(record, indent=1), encoding="utf-8")
-    os.replace(tmp, run.run_dir / RESULT)
+            result, _ = evaluate.run(task, parallel.Workers(1))  # in the run's own worker: runs are the Ray tasks
+        record["evaluation"] = {o: result.rates()[f"{o}_rate"] for o in OUTCOMES} | {"seed": eval_seed}
+    atomic_write_text(run.run_dir / RESULT, json.dumps(record, indent=1))
     return {**record, "status": f"resumed at episode {before}" if before else "trained"}
 
 
@@ -239,14 +225,32 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
     keys = list(rows[0]["point"])
     fields = [*keys, "seeds"] + [f"{part}_{o}_{s}" for part in ("evaluation", "final_block") if part in rows[0]
                                  for o in OUTCOMES for s in ("mean", "min", "max")]
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(fields)
-        for r in rows:
-            cells = [r["point"][k] for k in keys] + [" ".join(map(str, r["seeds"]))]
-            cells += [r[part][o][s] for part in ("evaluation", "final_block") if part in r
-                      for o in OUTCOMES for s in ("mean", "min", "max")]
-            w.writerow(cells)
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(fields)
+    for r in rows:
+        cells = [r["point"][k] for k in keys] + [" ".join(map(str, r["seeds"]))]
+        cells += [r[part][o][s] for part in ("evaluation", "final_block") if part in r
+                  for o in OUTCOMES for s in ("mean", "min", "max")]
+        w.writerow(cells)
+    atomic_write_text(path, buf.getvalue())
+
+
+def write_report(out: Path, runs: list[Run], records: list[dict[str, Any]], seeds_text: str,
+                 grid: list[tuple[str, list[str]]], eval_episodes: int) -> tuple[dict[str, Any], str]:
+    """sweep.csv, sweep.json and learning_curves.png of a whole sweep in `out`; (its summary, the printed text)."""
+    name = runs[0].mission.name
+    rows = table(records)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "sweep.csv", rows)
+    summary = {"mission": name, "learner": runs[0].mission.training.learner, "seeds": parse_seeds(seeds_text),
+               "grid": dict(grid), "episodes": runs[0].planned, "eval_episodes": eval_episodes, "out": str(out),
+               "points": rows, "runs": [{k: v for k, v in r.items() if k != "curve"} for r in records]}
+    atomic_write_text(out / "sweep.json", json.dumps(summary, indent=1))
+    plot_curves(out / "learning_curves.png", records, f"{name}: success per block, {len(runs)} runs")
+    text = (f"{text_table(rows)}\n{len(runs)} runs in {out}; table in sweep.csv and sweep.json, "
+            f"curves in learning_curves.png")
+    return summary, text
 
 
 def plot_curves(path: Path, records: list[dict[str, Any]], title: str) -> None:

@@ -37,7 +37,7 @@ from reachability import share  # noqa: E402  (tools/reachability.py beside this
 
 from aerosurv_fdm import mission as mission_mod  # noqa: E402
 from aerosurv_fdm.evaluate import evaluate  # noqa: E402
-from aerosurv_fdm.learn.report import read_metrics  # noqa: E402
+from aerosurv_fdm.learn.run_folder import read_metrics  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies.resolve import make_policy  # noqa: E402
 from aerosurv_fdm.sentinel import Sentinel  # noqa: E402

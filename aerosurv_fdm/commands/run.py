@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
+from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import (
     add_mission_argument,
     add_output_options,
@@ -23,8 +25,7 @@ from aerosurv_fdm.commands.common import (
     rates_table,
     resumable,
 )
-from aerosurv_fdm.learn.trainer import default_run_dir, with_seed
-from aerosurv_fdm.pipeline import RunResult, run_pipeline
+from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.progress import Progress
 
 
@@ -42,12 +43,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="of the evaluation episodes, fly this many in JSBSim (default 2)")
     p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     add_output_options(p)
+    add_worker_options(p, "the evaluation episodes")
     p.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
-    mission = with_seed(load_mission(args), args.seed)
-    out = Path(args.out) if args.out else default_run_dir(mission)
+    mission = api.with_seed(load_mission(args), args.seed)
+    out = Path(args.out) if args.out else api.default_run_dir(mission)
+    workers = workers_of(args)
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:
@@ -56,15 +59,16 @@ def main(args: argparse.Namespace) -> int:
         bar.update(done, f"success {100 * success:5.1f}% (last block)")
 
     with resumable(args, out):
-        result = run_pipeline(mission, out, episodes=args.episodes, eval_episodes=args.eval_episodes,
-                              plot_episodes=args.plot_episodes, fly_episodes=args.fly_episodes, progress=progress)
+        result = api.run_pipeline(mission, out, episodes=args.episodes, eval_episodes=args.eval_episodes,
+                                  plot_episodes=args.plot_episodes, fly_episodes=args.fly_episodes,
+                                  progress=progress, workers=workers)
     if bar is not None:
         bar.close()
     emit(args, result.to_dict(), summary_text(result))
     return 0
 
 
-def summary_text(result: RunResult) -> str:
+def summary_text(result: Any) -> str:
     """The run in a few lines: what training did, the evaluation table, the flights, where the pictures are."""
     t = result.training
     if t.trained_now:

@@ -9,11 +9,10 @@ command skips finished runs and resumes interrupted ones from their checkpoints.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import (
     RUNS_DIR,
     add_mission_argument,
@@ -23,7 +22,7 @@ from aerosurv_fdm.commands.common import (
     positive_int,
     resume_command,
 )
-from aerosurv_fdm.commands.train import LEARNERS
+from aerosurv_fdm.commands.train import add_learner_option
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import Interrupted
 from aerosurv_fdm.progress import Progress
@@ -36,8 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
                    help="a mission field and the values to try, e.g. learner.eta=0.5,1 (repeatable: every "
                         "combination is run)")
-    p.add_argument("--learner", choices=LEARNERS, default=None,
-                   help="psev or mappo (default: the mission's training.learner)")
+    add_learner_option(p)
     p.add_argument("--episodes", type=positive_int, default=None,
                    help="training episodes per run (default: the mission's plan)")
     p.add_argument("--eval-episodes", type=non_negative_int, default=5000,
@@ -50,18 +48,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from aerosurv_fdm import sweep  # the learners and the evaluation only when a sweep runs
-
     workers = workers_of(args)
     overrides = (*args.overrides, *([f"training.learner={args.learner}"] if args.learner else ()))
-    name = mission_mod.load(args.mission, overrides).name
+    name = api.load_mission(args.mission, overrides).name
     out = Path(args.out) if args.out else RUNS_DIR / f"sweep-{name}"
-    runs = sweep.plan(args.mission, overrides, sweep.parse_seeds(args.seeds), sweep.parse_grid(args.grid), out,
-                      args.episodes, args.eval_episodes)
+    runs = api.plan_sweep(args.mission, overrides, args.seeds, args.grid, out, args.episodes, args.eval_episodes)
     bar = Progress(sum(r.planned for r in runs), f"sweep {name}", quiet=args.quiet)
     records = []
     try:
-        for run, record in zip(runs, sweep.execute(runs, workers, bar)):
+        for run, record in zip(runs, api.run_sweep(runs, workers, bar)):
             records.append(record)
             if not args.quiet:
                 ev = record["evaluation"]
@@ -75,16 +70,6 @@ def main(args: argparse.Namespace) -> int:
               "continues the others from their checkpoints", file=sys.stderr)
         raise Interrupted(resume_command(args, out)) from None
     bar.close()
-    rows = sweep.table(records)
-    out.mkdir(parents=True, exist_ok=True)
-    sweep.write_csv(out / "sweep.csv", rows)
-    summary = {"mission": name, "learner": runs[0].mission.training.learner, "seeds": sweep.parse_seeds(args.seeds),
-               "grid": dict(sweep.parse_grid(args.grid)), "episodes": runs[0].planned,
-               "eval_episodes": args.eval_episodes, "out": str(out), "points": rows,
-               "runs": [{k: v for k, v in r.items() if k != "curve"} for r in records]}
-    (out / "sweep.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
-    sweep.plot_curves(out / "learning_curves.png", records, f"{name}: success per block, {len(runs)} runs")
-    text = (f"{sweep.text_table(rows)}\n{len(runs)} runs in {out}; table in sweep.csv and sweep.json, "
-            f"curves in learning_curves.png")
+    summary, text = api.write_sweep_report(out, runs, records, args.seeds, args.grid, args.eval_episodes)
     emit(args, summary, text)
     return 0

@@ -1,4 +1,4 @@
-"""`aerosurv train MISSION [--learner psev|mappo]`: learn the searchers' shared policy into a run folder.
+"""`aerosurv train MISSION [--learner NAME]`: learn the searchers' shared policy into a run folder.
 
 The folder (default runs/<mission>__s<seed>) receives the resolved mission, metrics.csv (one row per
 block of PSw/EV, per rollout of MAPPO), the latest checkpoint and the learning curve; --resume
@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from aerosurv_fdm import api
 from aerosurv_fdm.commands.common import (
     add_episode_options,
     add_mission_argument,
@@ -20,19 +21,14 @@ from aerosurv_fdm.commands.common import (
     plural,
     resumable,
 )
-from aerosurv_fdm.learn.mappo_config import DEVICES
-from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir, with_seed
 from aerosurv_fdm.progress import Progress
-
-LEARNERS = ("psev", "mappo")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train the searchers' shared policy (PSw/EV or MAPPO) on a mission")
     add_mission_argument(p)
-    p.add_argument("--learner", choices=LEARNERS, default=None,
-                   help="psev (the paper's RBF network) or mappo (default: the mission's training.learner)")
-    p.add_argument("--device", choices=DEVICES, default="cpu",
+    add_learner_option(p)
+    p.add_argument("--device", choices=api.training_devices(), default="cpu",
                    help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
     p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     p.add_argument("--resume", action="store_true",
@@ -41,11 +37,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=main)
 
 
+def add_learner_option(p: argparse.ArgumentParser) -> None:
+    """--learner: one of the registered learners."""
+    p.add_argument("--learner", choices=api.learner_names(), default=None,
+                   help="psev (the paper's RBF network), mappo, ... (default: the mission's training.learner)")
+
+
 def main(args: argparse.Namespace) -> int:
     if args.learner:
         args.overrides = [*args.overrides, f"training.learner={args.learner}"]
-    mission = with_seed(load_mission(args), args.seed)
-    run_dir = Path(args.out) if args.out else default_run_dir(mission)
+    mission = api.with_seed(load_mission(args), args.seed)
+    run_dir = Path(args.out) if args.out else api.default_run_dir(mission)
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:
@@ -54,15 +56,10 @@ def main(args: argparse.Namespace) -> int:
             bar = Progress(total, f"train {mission.name}", quiet=args.quiet)
         bar.update(done, f"success {100 * success:5.1f}% (last block)")
 
-    trainer: Any
-    if mission.training.learner == "mappo":
-        from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
-
-        trainer = MappoTrainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
-    else:
-        trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
-        if not args.quiet:
-            print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
+    trainer = api.make_trainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
+    intro = trainer.intro()
+    if intro and not args.quiet:
+        print(intro, flush=True)
     with resumable(args, run_dir, "--resume"):
         summary = trainer.run(resume=args.resume)
     if bar is not None:
@@ -71,7 +68,7 @@ def main(args: argparse.Namespace) -> int:
     return 0
 
 
-def training_text(summary: TrainingSummary) -> str:
+def training_text(summary: Any) -> str:
     """What a training call did, in words, and the success rate per block (long runs: both ends)."""
     held = f"{summary.run_dir} holds {plural(summary.episodes, 'episode')}"
     if summary.trained_now:

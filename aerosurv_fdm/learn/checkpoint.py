@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
 import zipfile
 from dataclasses import asdict
@@ -26,12 +25,13 @@ import numpy as np
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn.psev import Tables, replay
 from aerosurv_fdm.learn.rbf import RbfGrid
+from aerosurv_fdm.learn.registry import PSEV_CHECKPOINT as FILENAME
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.storage import atomic_write
+from aerosurv_fdm.storage import mission_hash as _sections_hash
 
 FORMAT = "aerosurv-rbf-psev"
-VERSION = 2
-READABLE = (1, 2)  # 1 stored E with a K-bit mask of visited cells, 2 with their indices
-FILENAME = "checkpoint.npz"
+VERSION = 2  # 1 (E as a K-bit mask of visited cells) is no longer read: such a run is refused, to retrain
 # sections that decide what a weight means; training (episodes, curriculum) and name/seed may differ
 LEARNT_SECTIONS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward",
                    "state", "learner")
@@ -44,9 +44,7 @@ class CheckpointError(AerosurvError):
 
 def mission_hash(mission: Mission) -> str:
     """SHA-256 of the mission sections that define the learnt weights."""
-    data = mission.to_dict()
-    text = json.dumps({k: data[k] for k in LEARNT_SECTIONS}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return _sections_hash(mission, LEARNT_SECTIONS)
 
 
 def _digest(array: np.ndarray) -> str:
@@ -63,12 +61,7 @@ def _log_dir(path: Path) -> Path:
 
 
 def _write(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, **arrays)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    atomic_write(path, lambda fh: np.savez(fh, **arrays))
 
 
 def size(path: Path) -> int:
@@ -131,10 +124,9 @@ def _open(path: Path) -> tuple[Any, dict[str, Any]]:
         raise CheckpointError(f"{path}: a damaged or foreign archive, not a readable checkpoint") from None
     if not isinstance(record, dict) or record.get("format") != FORMAT:
         raise CheckpointError(not_ours)
-    if record.get("version") not in READABLE:
-        raise CheckpointError(
-            f"{path}: format version {record.get('version')}, this program reads {READABLE}"
-        )
+    if record.get("version") != VERSION:
+        raise CheckpointError(f"{path}: format version {record.get('version')}, this program reads only "
+                              f"version {VERSION}; train the run again")
     return data, record
 
 
@@ -189,12 +181,9 @@ def load(path: Path, grid: RbfGrid, mission: Mission | None) -> tuple[Tables, di
     arrays = _arrays(path, data, record.get("sha256", {}))
     tables = Tables.zeros(grid)
     try:
-        if record["version"] == 1:
-            cells = np.flatnonzero(np.unpackbits(arrays["e_mask"], count=grid.units))
-        else:
-            cells = arrays["e_idx"]
-            if cells.dtype != np.int64 or np.any(np.diff(cells) <= 0) or (len(cells) and cells[0] < 0):
-                raise ValueError("E cell indices not sorted, unique and non-negative")
+        cells = arrays["e_idx"]
+        if cells.dtype != np.int64 or np.any(np.diff(cells) <= 0) or (len(cells) and cells[0] < 0):
+            raise ValueError("E cell indices not sorted, unique and non-negative")
         tables.e_sum[cells] = arrays["e_sum"]
         tables.e_cnt[cells] = arrays["e_cnt"]
         tables.e_cells = cells

@@ -9,15 +9,59 @@ random number arrives as an array drawn in Python, so a chunk's result depends o
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numba as nb
 import numpy as np
 
 from aerosurv_fdm.learn.boltzmann import select
-from aerosurv_fdm.learn.psev import update_episode
-from aerosurv_fdm.learn.rbf import action_weights, cell_index, neighbours
+from aerosurv_fdm.learn.psev import PsevRates, TableArrays, update_episode
+from aerosurv_fdm.learn.rbf import RbfShape, Scratch, action_weights, cell_index, neighbours
 from aerosurv_fdm.sentinel import observe_into
 from aerosurv_fdm.world import physics
 
+
+class WorldArrays(NamedTuple):
+    """A batch of B episodes' state, as `physics.step` takes it; advanced in place."""
+
+    sxy: np.ndarray  # (B, n, 2) searcher positions
+    sh: np.ndarray  # (B, n) searcher headings
+    uxy: np.ndarray  # (B, 2) UFV position
+    uh: np.ndarray  # (B,) UFV heading
+    dest: np.ndarray  # (B, 2) UFV destination
+    t: np.ndarray  # (B,) decision steps taken
+    outcome: np.ndarray  # (B,) physics.RUNNING until the episode ends
+
+    @classmethod
+    def of(cls, truth: Any) -> WorldArrays:
+        """The arrays of a world's `Truth` (shared, not copied)."""
+        return cls(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading, truth.dest_xy,
+                   truth.t, truth.outcome)
+
+
+class Scene(NamedTuple):
+    """The constants of the world the chunk trains in."""
+
+    deltas: np.ndarray  # heading changes of the actions
+    params: Any  # the world's physics parameters, passed to `physics.step` as they come
+    distance_scale: float  # the sentinel's distance scale, km
+    reward_r: float  # r of Eq. 1
+    diameter: float  # the area's diameter, km (Eq. 1's D)
+
+
+class Draws(NamedTuple):
+    """Every random number a chunk uses, drawn in Python before it runs."""
+
+    temps: np.ndarray  # (B,) Boltzmann temperature per episode
+    uniforms: np.ndarray  # (B, t_cap, n) one number per decision, t_cap at least `physics.step_limit`
+
+
+class UpdateLogBuffers(NamedTuple):
+    """Where the chunk appends its updates (state, action, eta * delta); grown as needed and returned."""
+
+    s: np.ndarray  # (L, k) float64
+    a: np.ndarray  # (L,) int64
+    step: np.ndarray  # (L,) float64
 
 @nb.njit(cache=True)
 def _grown(buf: np.ndarray, need: int) -> np.ndarray:
@@ -27,24 +71,20 @@ def _grown(buf: np.ndarray, need: int) -> np.ndarray:
 
 
 @nb.njit(cache=True)
-def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
-                sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray, dest: np.ndarray, t: np.ndarray,
-                outcome: np.ndarray,
-                deltas: np.ndarray, params: np.ndarray, scale: float, reward_r: float, diameter: float,
-                temps: np.ndarray, uniforms: np.ndarray, k_inputs: int, centres: int, r_cut: float, sigma: float,
-                box: int, eta: float, gamma: float,
-                idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
-                log_s: np.ndarray, log_a: np.ndarray, log_step: np.ndarray,
+def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Draws, grid: RbfShape,
+                rates: PsevRates, scratch: Scratch, log: UpdateLogBuffers
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """Run, and learn from, every episode of a chunk; world arrays (B, ...) advance in place.
+    """Run, and learn from, every episode of a chunk; the world's arrays advance in place.
 
     Every update (state, action, eta * delta) is appended to the log arrays, in update order; they grow
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
-
-    uniforms (B, t_cap, n): one number per decision, t_cap at least `physics.step_limit`;
-    temps (B,): Boltzmann temperature per episode. w, e_sum, e_cnt: the Tables arrays; world arrays as
-    physics.step; idx_a..diffs as RbfGrid.scratch; log_s (L, k) float64, log_a (L,) int64, log_step (L,).
     """
+    w = tables.w
+    sxy, sh, uxy, uh, dest, t, outcome = world
+    temps, uniforms = draws.temps, draws.uniforms
+    k_inputs, centres, r_cut, sigma, box = grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box
+    idx_a, d2_a, idx_b, d2_b, diffs = scratch
+    log_s, log_a, log_step = log.s, log.a, log.step
     n = sxy.shape[1]
     t_cap = uniforms.shape[1]
     n_actions = w.shape[1]
@@ -68,7 +108,7 @@ def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
         while outcome[e] == physics.RUNNING:
             if tau == t_cap:
                 raise ValueError("episode longer than the uniforms drawn for it")
-            observe_into(sxy[e:e + 1], sh[e:e + 1], uxy[e:e + 1], uh[e:e + 1], scale, obs)
+            observe_into(sxy[e:e + 1], sh[e:e + 1], uxy[e:e + 1], uh[e:e + 1], scene.distance_scale, obs)
             for i in range(n):
                 if used + box > idx.shape[0]:
                     idx = _grown(idx, used + box)
@@ -84,12 +124,11 @@ def train_chunk(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray,
                 starts[tau, i] = used
                 counts[tau, i] = cnt
                 used += cnt
-            physics.step(sxy[e:e + 1], sh[e:e + 1], act, deltas, uxy[e:e + 1], uh[e:e + 1],
-                         dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], params)
+            physics.step(sxy[e:e + 1], sh[e:e + 1], act, scene.deltas, uxy[e:e + 1], uh[e:e + 1],
+                         dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], scene.params)
             tau += 1
-        physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], reward_r, diameter, rew)
-        update_episode(w, e_sum, e_cnt, tau, actions, cells, starts, counts, idx, phi, rew[0],
-                       gamma, eta, steps)
+        physics.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], scene.reward_r, scene.diameter, rew)
+        update_episode(tables, tau, actions, cells, starts, counts, idx, phi, rew[0], rates, steps)
         if logged + tau * n > log_a.shape[0]:
             need = logged + tau * n
             log_a = _grown(log_a, need)

@@ -29,15 +29,12 @@ import numpy as np
 import torch
 from torch import nn
 
-from aerosurv_fdm import mission as mission_io
-from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import curriculum, mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
 from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm, features
 from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
-from aerosurv_fdm.learn.report import plot_curve, write_metrics
-from aerosurv_fdm.learn.trainer import OUTCOMES, RunError, TrainingSummary, check_same_mission
+from aerosurv_fdm.learn.run_folder import OUTCOMES, RunFolder, TrainingSummary
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Episodes, Truth
@@ -52,11 +49,6 @@ def resolve_device(name: str) -> torch.device:
     if name == "cuda" and not torch.cuda.is_available():
         raise AerosurvError("--device cuda: no CUDA device is available here (use --device cpu or auto)")
     return torch.device("cuda" if name == "cuda" or (name == "auto" and torch.cuda.is_available()) else "cpu")
-
-
-def default_threads() -> int:
-    """One torch thread: see docs/mappo.md (speed) for the measurement behind it."""
-    return 1
 
 
 def _seed_generator(seed: int, stream: int) -> np.random.Generator:
@@ -248,12 +240,17 @@ class MappoTrainer:
                  progress: Callable[[int, int, float], None] | None = None, device: str = "cpu",
                  threads: int | None = None) -> None:
         self.mission, self.run_dir, self.episodes, self.progress = mission, Path(run_dir), episodes, progress
+        self.folder = RunFolder(self.run_dir, mission, mappo_checkpoint.FILENAME)
         self.device = resolve_device(device)
-        self.threads = threads or default_threads()
+        self.threads = threads or 1  # one torch thread: docs/mappo.md (speed) has the measurement behind it
         torch.set_num_threads(self.threads)
         cfg = mission.mappo
         self.nets = Nets(len(mission.actions.deltas_deg), cfg.hidden, cfg.embed, mission.seed).to(self.device)
         self.optimiser = torch.optim.Adam(self.nets.parameters(), lr=cfg.lr, eps=1e-5)
+
+    def intro(self) -> None:
+        """Nothing to say before training (the device is in the summary)."""
+        return None
 
     def policy(self, greedy: bool = False) -> MappoPolicy:
         """The trained policy from the in-memory actor (after `run`)."""
@@ -274,8 +271,7 @@ class MappoTrainer:
         tensors, meta = mappo_checkpoint.load(ckpt)
         if meta.get("mission_hash") != mappo_checkpoint.mission_hash(self.mission):
             raise CheckpointError(f"{ckpt}: trained on another mission (physics, state or mappo section differ)")
-        if meta["seed"] != self.mission.seed:
-            raise RunError(f"{ckpt}: trained with seed {meta['seed']}, not {self.mission.seed}")
+        self.folder.check_seed(meta)
         try:
             self.nets.load_state_dict(tensors["nets"])
             self.optimiser.load_state_dict(tensors["optimiser"])
@@ -287,25 +283,19 @@ class MappoTrainer:
 
     def run(self, resume: bool = False) -> TrainingSummary:
         """Train to the end of the plan (resuming from the run's checkpoint if asked); return a summary."""
-        ckpt = self.run_dir / mappo_checkpoint.FILENAME
+        folder = self.folder
         gen_ep, gen_mb = rng(self.mission.seed, "episodes"), _seed_generator(self.mission.seed, _SHUFFLE_STREAM)
         done, planned, rows = 0, None, []
-        if resume and ckpt.exists():
-            check_same_mission(self.run_dir, self.mission)
-            done, planned, rows = self._resume(ckpt, gen_ep, gen_mb)
-        elif ckpt.exists():
-            raise RunError(f"{self.run_dir} already holds a run; pass --resume or choose another --out")
+        if folder.resuming(resume):
+            done, planned, rows = self._resume(folder.checkpoint, gen_ep, gen_mb)
         total = self.episodes or planned or self.mission.mappo.episodes
-        if total < done:
-            raise RunError(f"{ckpt}: has {done} episodes; cannot continue to {total}")
+        folder.check_plan(done, total)
         plan = curriculum.stages(self.mission, total)
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / "mission.yaml").write_text(mission_io.dumps(self.mission), encoding="utf-8")
+        folder.begin()
         started, cpu = time.perf_counter(), time.process_time()
-        trained, steps = self._train(plan, done, total, rows, gen_ep, gen_mb, ckpt)
+        trained, steps = self._train(plan, done, total, rows, gen_ep, gen_mb)
         wall, cpu = time.perf_counter() - started, time.process_time() - cpu
-        write_metrics(self.run_dir / "metrics.csv", rows)
-        plot_curve(self.run_dir / "learning_curve.png", rows, f"{self.mission.name} (MAPPO)")
+        folder.finish(rows, f"{self.mission.name} (MAPPO)")
         return TrainingSummary(run_dir=self.run_dir, episodes=total, trained_now=trained,
                                block_success=tuple(r["success_rate"] for r in rows), wall_s=round(wall, 3),
                                cpu_s=round(cpu, 3), learner="mappo",
@@ -313,7 +303,7 @@ class MappoTrainer:
                                         "device": str(self.device), "threads": self.threads})
 
     def _train(self, plan: tuple, done: int, total: int, rows: list[dict[str, Any]], gen_ep: np.random.Generator,
-               gen_mb: np.random.Generator, ckpt: Path) -> tuple[int, int]:
+               gen_mb: np.random.Generator) -> tuple[int, int]:
         cfg = self.mission.mappo
         worlds: dict[tuple[float, float], KinematicWorld] = {}
         trained = steps = 0
@@ -330,7 +320,7 @@ class MappoTrainer:
             entropy_coef = cfg.entropy_start + (cfg.entropy_final - cfg.entropy_start) * frac
             for group in self.optimiser.param_groups:
                 group["lr"] = lr
-            with deferred_interrupt():  # a Ctrl-C ends the run after this iteration's checkpoint, never inside numba
+            with self.folder.block():  # a Ctrl-C ends the run after this iteration's checkpoint, never inside numba
                 batch = rollout(worlds[chunk.radius_km, speed], episodes, self.nets, self.mission, self.mission.seed,
                                 self.device)
                 stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
@@ -340,10 +330,10 @@ class MappoTrainer:
                              **rates,
                              "mean_steps": float(batch.steps.mean()), **stats, "lr": lr,
                              "entropy_coef": entropy_coef, "wall_s": round(time.perf_counter() - t0, 4)})
-                mappo_checkpoint.save(ckpt, {"nets": self.nets.state_dict(),
+                mappo_checkpoint.save(self.folder.checkpoint, {"nets": self.nets.state_dict(),
                                              "optimiser": self.optimiser.state_dict()},
                                       self._meta(chunk.stop, total, gen_ep, gen_mb, rows))
-                write_metrics(self.run_dir / "metrics.csv", rows)
+                self.folder.write_metrics(rows)
             trained += len(batch.outcomes)
             steps += int(batch.steps.sum())
             if self.progress is not None:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +21,8 @@ import torch
 from aerosurv_fdm.learn.checkpoint import LEARNT_SECTIONS, CheckpointError
 from aerosurv_fdm.learn.mappo_config import CHECKPOINT
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.storage import atomic_write
+from aerosurv_fdm.storage import mission_hash as _sections_hash
 
 FORMAT = "aerosurv-mappo"
 VERSION = 1
@@ -31,8 +32,7 @@ SECTIONS = tuple(s for s in LEARNT_SECTIONS if s != "learner") + ("mappo",)
 
 def mission_hash(mission: Mission) -> str:
     """SHA-256 of the mission sections a MAPPO run learns from."""
-    data = mission.to_dict()
-    return hashlib.sha256(json.dumps({k: data[k] for k in SECTIONS}, sort_keys=True).encode()).hexdigest()
+    return _sections_hash(mission, SECTIONS)
 
 
 def interface(mission: Mission) -> dict[str, Any]:
@@ -70,12 +70,7 @@ def _digest(tree: Any, h: Any = None) -> str:
 def save(path: Path, tensors: dict[str, Any], meta: dict[str, Any]) -> None:
     """Write {tensors..., meta} to a temporary name, fsync, rename: a crash leaves the old file or the new."""
     record = {**meta, "format": FORMAT, "version": VERSION, "sha256": _digest(tensors)}
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        torch.save({"tensors": tensors, "meta": json.dumps(record)}, fh)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    atomic_write(path, lambda fh: torch.save({"tensors": tensors, "meta": json.dumps(record)}, fh))
 
 
 def load(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -10,12 +10,28 @@ same E. One set of tables serves every searcher (one shared network).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
 from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
 from aerosurv_fdm.learn.rbf import RbfGrid, cells_of, neighbours
+
+
+class PsevRates(NamedTuple):
+    """The two constants of Eq. 2, by name (a compiled kernel's record, never two loose floats)."""
+
+    eta: float  # learning rate: w += eta * delta * phi
+    gamma: float  # discount per decision back from the episode's end
+
+
+class TableArrays(NamedTuple):
+    """The arrays of `Tables` a compiled kernel updates in place."""
+
+    w: np.ndarray  # (K, N) float32
+    e_sum: np.ndarray  # (K,) float32
+    e_cnt: np.ndarray  # (K,) int32
 
 
 @dataclass
@@ -63,6 +79,9 @@ class Tables:
         return cls(np.zeros((k, grid.n_actions), np.float32), np.zeros(k, np.float32), np.zeros(k, np.int32),
                    UpdateLog(grid.inputs), grid.centres)
 
+    def arrays(self) -> TableArrays:
+        return TableArrays(self.w, self.e_sum, self.e_cnt)
+
     def record(self, s: np.ndarray, a: np.ndarray, step: np.ndarray) -> None:
         """Note a chunk's updates: the cells whose E changed, and the log while smaller than the table."""
         self.e_cells = np.union1d(self.e_cells, cells_of(s, self.centres))
@@ -99,15 +118,17 @@ def apply_step(w: np.ndarray, idx: np.ndarray, phi: np.ndarray, start: int, coun
 
 
 @nb.njit(cache=True)
-def update_episode(w: np.ndarray, e_sum: np.ndarray, e_cnt: np.ndarray, tau: int, actions: np.ndarray,
-                   cells: np.ndarray, starts: np.ndarray, counts: np.ndarray, idx: np.ndarray, phi: np.ndarray,
-                   rewards: np.ndarray, gamma: float, eta: float, steps: np.ndarray) -> None:
+def update_episode(tables: TableArrays, tau: int, actions: np.ndarray, cells: np.ndarray, starts: np.ndarray,
+                   counts: np.ndarray, idx: np.ndarray, phi: np.ndarray, rewards: np.ndarray, rates: PsevRates,
+                   steps: np.ndarray) -> None:
     """Apply Eq. 2 for decisions t = 1..tau of every searcher (arrays (t, i), 0-based t), then E.
 
     The last action gets weight gamma^0 = 1; rewards[i] is searcher i's R of Eq. 1. The update order
     (t from tau down, then i) is fixed, and each eta * delta is written to steps[t, i], so the update
     log replays to the same float32 weights bit for bit.
     """
+    w, e_sum, e_cnt = tables.w, tables.e_sum, tables.e_cnt
+    eta, gamma = rates.eta, rates.gamma
     n = rewards.shape[0]
     g = 1.0
     for t in range(tau - 1, -1, -1):

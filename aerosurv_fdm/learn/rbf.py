@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -27,6 +28,26 @@ ETA_SEED = 20240601  # fixed so eta depends on the grid only, never on the run s
 
 class GridError(AerosurvError):
     """An RBF grid that cannot be built (too many units for memory or the enumeration buffers)."""
+
+
+class RbfShape(NamedTuple):
+    """What a compiled kernel needs to know of the grid (a record, not five loose values)."""
+
+    inputs: int
+    centres: int
+    r_cut: float
+    sigma: float
+    box: int
+
+
+class Scratch(NamedTuple):
+    """Work buffers of `neighbours` (a tuple: `*scratch` passes them on in this order)."""
+
+    idx_a: np.ndarray
+    d2_a: np.ndarray
+    idx_b: np.ndarray
+    d2_b: np.ndarray
+    diffs: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -81,7 +102,10 @@ class RbfGrid:
                 f"state.condition 1"
             )
 
-    def scratch(self) -> tuple[np.ndarray, ...]:
+    def shape(self) -> RbfShape:
+        return RbfShape(self.inputs, self.centres, self.r_cut, self.sigma, self.box)
+
+    def scratch(self) -> Scratch:
         """Work buffers of `neighbours`: two (index, squared distance) pairs and one input's offsets."""
         if self.box > 50_000_000:
             raise GridError(
@@ -89,7 +113,7 @@ class RbfGrid:
                 f"centres per input over {self.inputs} inputs); raise learner.eps or lower learner.sigma"
             )
         n = self.box
-        return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres)
+        return Scratch(np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres))
 
 
 def _available_bytes() -> int:

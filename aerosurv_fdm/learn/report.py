@@ -1,32 +1,13 @@
-"""A run's metrics table and learning curve.
+"""A run's learning curve.
 
-Why: the paper's Fig. 7 is the success rate per block of 1000 episodes; every run writes the same
-table (metrics.csv, one row per block) and plots it, with the curriculum stages marked.
+Why: the paper's Fig. 7 is the success rate per block of 1000 episodes; every run plots its metrics
+table (`run_folder.write_metrics`, one row per block) the same way, with the curriculum stages marked.
 """
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 from typing import Any
-
-
-def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
-    """metrics.csv, one row per block (rewritten whole: it is small and then always consistent)."""
-    if not rows:
-        return
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    tmp.replace(path)
-
-
-def read_metrics(path: Path) -> list[dict[str, float]]:
-    """metrics.csv back as rows of numbers."""
-    with open(path, newline="", encoding="utf-8") as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
 def plot_curve(path: Path, rows: list[dict[str, Any]], title: str, baselines: dict[str, float] | None = None) -> None:
