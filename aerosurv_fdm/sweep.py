@@ -25,6 +25,7 @@ from aerosurv_fdm import evaluate, parallel, seeds
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.learn import registry
 from aerosurv_fdm.learn.run_folder import METRICS_FILE, read_metrics, with_seed
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.pipeline import TrainingProgress, train
@@ -55,9 +56,7 @@ class Run:
 
     @property
     def planned(self) -> int:
-        if self.episodes:
-            return self.episodes
-        return self.mission.mappo.episodes if self.mission.training.learner == "mappo" else self.mission.total_episodes
+        return self.episodes or registry.get(self.mission.training.learner).budget(self.mission)
 
 
 def point_label(point: tuple[tuple[str, str], ...]) -> str:

@@ -192,6 +192,28 @@ def test_resume_with_the_same_mission_may_extend_it(tmp_path, capsys):
     assert summary["episodes"] == 400 and summary["trained_now"] == 100
 
 
+def test_run_evaluates_on_held_out_episodes_and_the_same_on_ray_workers(tmp_path, capsys):
+    """`run` scores the trained team on the held-out seed (never a training episode), through the evaluation
+    task: `--workers 2` gives every policy the same outcomes as in this process."""
+    from aerosurv_fdm import seeds
+
+    argv = ["run", "smoke", "--eval-episodes", "300", "--plot-episodes", "0", "--fly-episodes", "0", "--json",
+            "--quiet", "--out", str(tmp_path / "run")]
+    assert main(argv) == 0
+    alone = _json_tail(capsys.readouterr().out)
+    assert alone["eval_seed"] == seeds.held_out(7) and seeds.purpose(alone["eval_seed"]) == "held-out"
+    assert main([*argv, "--workers", "2"]) == 0
+    spread = _json_tail(capsys.readouterr().out)
+    assert spread["training"]["trained_now"] == 0  # the folder's run, resumed
+
+    def outcomes(report):
+        return {name: {k: v for k, v in ev.items() if k not in ("wall_s", "episodes_per_s")}
+                for name, ev in report["evaluation"].items()}
+
+    assert outcomes(spread) == outcomes(alone) and set(outcomes(alone)) == {"trained", "random", "pursuit",
+                                                                             "intercept"}
+
+
 @pytest.mark.parametrize("content", ["text", "npz-without-meta", "pickled-meta"])
 def test_a_file_that_is_not_a_checkpoint_says_so(content, tmp_path, capsys):
     """Defect 10: the error suggested loading the file 'unsafely using allow_pickle'."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 
@@ -88,7 +89,9 @@ def test_mismatched_checkpoint_is_rejected(trained, tmp_path):
         load_policy(tmp_path, mission)
 
 
-def test_other_format_version_is_rejected(trained, tmp_path):
+@pytest.mark.parametrize("version", [1, 99])
+def test_other_format_version_is_refused_in_one_line(trained, tmp_path, version):
+    """Version 1 (E as a bitmask) is no longer read: refused with the reason, like any unknown version."""
     mission, run, trainer = trained
     tables, meta = checkpoint.load(run, trainer.grid, mission)
     path = tmp_path / "v.npz"
@@ -96,11 +99,12 @@ def test_other_format_version_is_rejected(trained, tmp_path):
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
     record = json.loads(bytes(arrays["meta"]).decode())
-    record["version"] = 99
+    record["version"] = version
     arrays["meta"] = np.frombuffer(json.dumps(record).encode(), np.uint8)
     np.savez(path, **arrays)
-    with pytest.raises(CheckpointError, match="version 99"):
+    with pytest.raises(CheckpointError, match=f"format version {version}, this program reads only version 2") as e:
         checkpoint.load(path, trainer.grid, mission)
+    assert "\n" not in str(e.value)
 
 
 @pytest.mark.parametrize("damage", ["delete", "corrupt"])
@@ -118,3 +122,55 @@ def test_missing_or_corrupt_log_segment_is_rejected(trained, tmp_path, damage):
     expected = "missing" if damage == "delete" else "segment|checksum|damaged"
     with pytest.raises(CheckpointError, match=expected):
         checkpoint.load(copy, trainer.grid, mission)
+
+
+# The sections whose hash a PSw/EV checkpoint carries, as the code before the learner frame wrote them.
+OLD_LEARNT = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward", "state", "learner")
+
+
+def _sha(array: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(array).view(np.uint8)).hexdigest()
+
+
+def _write_old_layout(path, mission, tables, meta) -> None:
+    """A format-2 checkpoint (weights as non-zero rows) laid out by hand with numpy, json and hashlib only:
+    what a run folder written before the learner frame holds, independent of checkpoint.save."""
+    data = mission.to_dict()
+    digest = hashlib.sha256(json.dumps({k: data[k] for k in OLD_LEARNT}, sort_keys=True).encode()).hexdigest()
+    cells = np.flatnonzero(tables.e_cnt).astype(np.int64)
+    rows = tables.w.any(axis=1)
+    arrays = {"e_idx": cells, "e_sum": tables.e_sum[cells], "e_cnt": tables.e_cnt[cells],
+              "w_mask": np.packbits(rows), "w_rows": tables.w[rows]}
+    grid = {"inputs": 7, "centres": mission.learner.centres_per_input, "sigma": mission.learner.sigma,
+            "eps": mission.learner.eps, "n_actions": len(mission.actions.deltas_deg)}
+    record = {"format": "aerosurv-rbf-psev", "version": 2, "grid": grid, "weights": "rows",
+              "sha256": {k: _sha(v) for k, v in arrays.items()}, **meta, "mission_hash": digest}
+    np.savez(path, **arrays, meta=np.frombuffer(json.dumps(record).encode(), np.uint8))
+
+
+def test_a_run_checkpointed_in_the_old_layout_resumes_to_the_uninterrupted_result(trained, tmp_path):
+    mission, run, trainer = trained  # 300 episodes without a stop
+
+    def stop_at_200(done, total, success):
+        if done == 200:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        Trainer(mission, tmp_path / "stopped", episodes=300, progress=stop_at_200).run()
+    tables, meta = checkpoint.load(tmp_path / "stopped", trainer.grid, mission)
+    kept = ("seed", "episodes_done", "episodes_planned", "stage", "eta", "rng_episodes", "rng_policy", "metrics")
+    old = tmp_path / "old"
+    old.mkdir()
+    _write_old_layout(old / checkpoint.FILENAME, mission, tables, {k: meta[k] for k in kept})
+    shutil.copy(tmp_path / "stopped" / "mission.yaml", old / "mission.yaml")
+
+    resumed = Trainer(mission, old)
+    summary = resumed.run(resume=True)
+    assert summary.trained_now == 100 and summary.episodes == 300
+    assert np.array_equal(resumed.tables.w, trainer.tables.w)
+    assert np.array_equal(resumed.tables.e_sum, trainer.tables.e_sum)
+
+    def without_wall(rows):
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+    assert without_wall(checkpoint.read_meta(old)["metrics"]) == without_wall(checkpoint.read_meta(run)["metrics"])

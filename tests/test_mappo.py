@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.learn.mappo import MappoTrainer, clipped_loss, gae, host_first, potential
 from aerosurv_fdm.learn.mappo_net import Actor, Critic, features
 from aerosurv_fdm.learn.mappo_policy import MappoPolicy, inverse_cdf
@@ -117,7 +118,6 @@ def test_batched_observation_and_actions_equal_one_episode_at_a_time(greedy):
 
 
 def test_seeded_training_is_reproducible(tmp_path):
-    mission = mission_mod.load("smoke", TINY)
     runs = []
     for name, seed in (("a", 7), ("b", 7), ("c", 8)):
         trainer = MappoTrainer(mission_mod.load("smoke", (*TINY, f"seed={seed}")), tmp_path / name, episodes=384)
@@ -126,7 +126,9 @@ def test_seeded_training_is_reproducible(tmp_path):
         runs.append((list(summary.block_success), trainer.policy().probabilities(states)))
     assert runs[0][0] == runs[1][0] and np.array_equal(runs[0][1], runs[1][1])
     assert not np.array_equal(runs[0][1], runs[2][1])
-    assert mission.training.learner == "mappo"
+    # each folder records the seed it trained with, in its mission and its checkpoint
+    assert [mission_mod.load(tmp_path / n / "mission.yaml").seed for n in "abc"] == [7, 7, 8]
+    assert [mappo_checkpoint.load(tmp_path / n)[1]["seed"] for n in "abc"] == [7, 7, 8]
 
 
 def test_learning_happens_on_a_tiny_mission(tmp_path):

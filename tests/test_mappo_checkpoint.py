@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 import os
 import signal
 import subprocess
@@ -12,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
@@ -94,6 +97,32 @@ def test_resume_refuses_another_mission(trained, tmp_path):
     other = mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY, "ufv.speed_kmh=400"))
     with pytest.raises(AerosurvError, match="with other settings: ufv.speed_kmh differs"):
         MappoTrainer(other, run, episodes=512).run(resume=True)
+
+
+# The sections whose hash a MAPPO checkpoint carries, as the code before the learner frame wrote them.
+OLD_SECTIONS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward", "state", "mappo")
+
+
+def test_a_checkpoint_in_the_old_layout_resumes_as_the_new_one_does(trained, tmp_path):
+    """mappo.pt as written before the learner frame: {"tensors": state_dicts, "meta": JSON text}, its mission
+    hash the SHA-256 of the learnt sections' sorted JSON; re-laid out here by hand, it resumes identically."""
+    mission, run, _ = trained
+    data = torch.load(run / mappo_checkpoint.FILENAME, map_location="cpu", weights_only=True)
+    meta = json.loads(data["meta"])
+    sections = mission.to_dict()
+    meta["mission_hash"] = hashlib.sha256(json.dumps({k: sections[k] for k in OLD_SECTIONS},
+                                                     sort_keys=True).encode()).hexdigest()
+    old = tmp_path / "old"
+    old.mkdir()
+    torch.save({"tensors": data["tensors"], "meta": json.dumps(meta)}, old / mappo_checkpoint.FILENAME)
+    (old / "mission.yaml").write_bytes((run / "mission.yaml").read_bytes())
+    new = tmp_path / "new"
+    new.mkdir()
+    for name in (mappo_checkpoint.FILENAME, "mission.yaml"):
+        (new / name).write_bytes((run / name).read_bytes())
+    summaries = [MappoTrainer(mission, folder, episodes=512).run(resume=True) for folder in (old, new)]
+    assert summaries[0].trained_now == 256 and summaries[0].block_success == summaries[1].block_success
+    assert _metrics(old) == _metrics(new)
 
 
 def _metrics(run: Path) -> list[dict[str, str]]:

@@ -12,8 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from aerosurv_fdm import sweep
+from aerosurv_fdm import seeds, sweep
 from aerosurv_fdm.cli import main
+from aerosurv_fdm.learn.run_folder import read_metrics
 
 SWEEP = ["sweep", "smoke", "--seeds", "1-3", "--episodes", "5000", "--eval-episodes", "200", "--json"]
 # The child restores Python's Ctrl-C handler: a shell's background job may have inherited SIGINT ignored.
@@ -53,6 +54,9 @@ def test_a_mappo_sweep_trains_and_evaluates_each_seed(tmp_path, capsys):
                  "100", "--json", "--quiet", "--out", str(tmp_path)]) == 0
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert report["learner"] == "mappo" and [r["learner"] for r in report["runs"]] == ["mappo", "mappo"]
+    # evaluated on each seed's held-out episodes, never on its training ones
+    assert [(r["eval_seed"], r["evaluation"]["seed"]) for r in report["runs"]] == [
+        (seeds.held_out(1), seeds.held_out(1)), (seeds.held_out(2), seeds.held_out(2))]
     point = report["points"][0]
     assert point["seeds"] == [1, 2] and set(point["evaluation"]) == set(sweep.OUTCOMES)
     assert (tmp_path / "sweep.csv").exists() and (tmp_path / "learning_curves.png").stat().st_size > 0
@@ -65,7 +69,7 @@ def _table(stdout: str) -> list:
 def _trained(run_dir: Path) -> int:
     """Episodes a run folder's metrics say are trained (0 before its first block)."""
     try:
-        return int(sweep.read_metrics(run_dir)[-1]["episode_end"])
+        return int(read_metrics(run_dir)[-1]["episode_end"])
     except (OSError, IndexError, KeyError, ValueError):  # not written yet (or being replaced)
         return 0
 

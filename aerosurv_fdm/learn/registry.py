@@ -48,6 +48,7 @@ class LearnerSpec:
     checkpoint: str  # the checkpoint file the run folder holds (its kind: .npz of PSw/EV, .pt of MAPPO)
     greedy_eval: bool = False  # evaluate its trained policy greedily (argmax) rather than as it trained
     options: tuple[str, ...] = ()  # keyword options its trainer takes (e.g. "device")
+    budget: Callable[[Mission], int] = lambda mission: mission.total_episodes  # episodes of its default plan
 
     def trainer_class(self) -> type:
         module, _, name = self.trainer.partition(":")
@@ -87,4 +88,5 @@ def get(name: str) -> LearnerSpec:
 register(LearnerSpec("psev", "the paper's PSw/EV on the RBF network", "aerosurv_fdm.learn.trainer:Trainer",
                      PSEV_CHECKPOINT))
 register(LearnerSpec("mappo", "multi-agent PPO (torch), evaluated greedily", "aerosurv_fdm.learn.mappo:MappoTrainer",
-                     MAPPO_CHECKPOINT, greedy_eval=True, options=("device",)))
+                     MAPPO_CHECKPOINT, greedy_eval=True, options=("device",),
+                     budget=lambda mission: mission.mappo.episodes))
