@@ -20,7 +20,7 @@ from aerosurv_fdm.results import FLIGHT_FIELDS, Evaluation, Flight
 
 if TYPE_CHECKING:
     from aerosurv_fdm.evaluate import EvalResult
-    from aerosurv_fdm.learn.registry import Trainer
+    from aerosurv_fdm.learn.registry import LearnerTrainer
     from aerosurv_fdm.parallel import Ticker, Workers
     from aerosurv_fdm.pipeline import RunResult, Trained, TrainingProgress
     from aerosurv_fdm.policies import Policy
@@ -115,9 +115,14 @@ def _run(mission: Mission, policy: Policy | str | Path, backend: str, episodes: 
 
 def learner_names() -> tuple[str, ...]:
     """The registered learners (`--learner` choices): 'psev', 'mappo', and any added to `learn.registry`."""
+    return tuple(learners())
+
+
+def learners() -> dict[str, str]:
+    """Every registered learner's name and what it is, in registration order."""
     from aerosurv_fdm.learn import registry
 
-    return registry.names()
+    return {name: registry.get(name).description for name in registry.names()}
 
 
 def training_devices() -> tuple[str, ...]:
@@ -142,7 +147,7 @@ def with_seed(mission: Mission, seed: int | None) -> Mission:
 
 
 def make_trainer(mission: Mission, run_dir: str | Path, *, learner: str | None = None, episodes: int | None = None,
-                 progress: TrainingProgress | None = None, device: str | None = None) -> Trainer:
+                 progress: TrainingProgress | None = None, device: str | None = None) -> LearnerTrainer:
     """The trainer of the registered `learner` (default: the mission's `training.learner`) into `run_dir`:
     `intro()` (a line to say first, or None), `run(resume)` -> TrainingSummary, then `policy(greedy)`."""
     from aerosurv_fdm.learn import registry

@@ -81,6 +81,5 @@ def test_replaying_the_log_gives_the_same_float32_weights():
     log_a = np.array([ACTIONS[t, i] for t, i in order], np.int16)
     log_step = np.array([steps[t, i] for t, i in order])
     again = Tables.zeros(GRID)
-    replay(again.w, log_s, log_a, log_step, GRID.centres, GRID.r_cut, GRID.sigma,
-           *GRID.scratch(), np.empty(64, np.int64), np.empty(64))
+    replay(again.w, log_s, log_a, log_step, GRID.shape(), GRID.scratch(), np.empty(64, np.int64), np.empty(64))
     assert np.array_equal(again.w, tables.w)

@@ -39,8 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def add_learner_option(p: argparse.ArgumentParser) -> None:
     """--learner: one of the registered learners."""
-    p.add_argument("--learner", choices=api.learner_names(), default=None,
-                   help="psev (the paper's RBF network), mappo, ... (default: the mission's training.learner)")
+    known = api.learners()
+    p.add_argument("--learner", choices=list(known), default=None,
+                   help="; ".join(f"{name}: {what}" for name, what in known.items())
+                   + " (default: the mission's training.learner)")
 
 
 def main(args: argparse.Namespace) -> int:

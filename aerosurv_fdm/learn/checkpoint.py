@@ -148,7 +148,7 @@ def _arrays(path: Path, data: Any, digests: dict[str, str]) -> dict[str, np.ndar
 
 
 def _load_log(path: Path, grid: RbfGrid, tables: Tables, entries: list[dict]) -> None:
-    scratch = (*grid.scratch(), np.empty(grid.box, np.int64), np.empty(grid.box))
+    shape, scratch, idx, phi = grid.shape(), grid.scratch(), np.empty(grid.box, np.int64), np.empty(grid.box)
     for entry in entries:
         seg = _log_dir(path) / entry["file"]
         if not seg.is_file():
@@ -165,7 +165,7 @@ def _load_log(path: Path, grid: RbfGrid, tables: Tables, entries: list[dict]) ->
             raise CheckpointError(f"{seg}: update log arrays of inconsistent shapes")
         if len(act) and (act.min() < 0 or act.max() >= grid.n_actions):
             raise CheckpointError(f"{seg}: update log names an action the grid does not have")
-        replay(tables.w, s, act, step, grid.centres, grid.r_cut, grid.sigma, *scratch)
+        replay(tables.w, s, act, step, shape, scratch, idx, phi)
         tables.log.append(s, act, step)
     tables.log.saved[str(path)] = (len(tables.log.parts), list(entries))
 

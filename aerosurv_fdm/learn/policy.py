@@ -13,19 +13,20 @@ import numpy as np
 
 from aerosurv_fdm.learn import checkpoint
 from aerosurv_fdm.learn.boltzmann import select
-from aerosurv_fdm.learn.rbf import RbfGrid, action_weights, neighbours
+from aerosurv_fdm.learn.rbf import RbfGrid, RbfShape, Scratch, action_weights, neighbours
 from aerosurv_fdm.mission import Mission
 
 
 @nb.njit(cache=True)
-def _act(w: np.ndarray, states: np.ndarray, uniforms: np.ndarray, temperature: float, centres: int, r_cut: float,
-         sigma: float, idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
-         idx: np.ndarray, phi: np.ndarray, out: np.ndarray) -> None:
-    # states float64 (M, k), uniforms (M,), out int64 (M,); the buffers as `neighbours`
+def _act(w: np.ndarray, states: np.ndarray, uniforms: np.ndarray, temperature: float, grid: RbfShape,
+         scratch: Scratch, idx: np.ndarray, phi: np.ndarray, out: np.ndarray) -> None:
+    # states float64 (M, k), uniforms (M,), out int64 (M,); idx, phi as `neighbours`
+    idx_a, d2_a, idx_b, d2_b, diffs = scratch
     wv = np.empty(w.shape[1])
     pbuf = np.empty(w.shape[1])
     for m in range(states.shape[0]):
-        cnt = neighbours(states[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
+        cnt = neighbours(states[m], grid.centres, grid.r_cut, grid.sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi,
+                         0)
         action_weights(w, idx, phi, 0, cnt, wv)
         out[m] = select(wv, temperature, uniforms[m], pbuf)
 
@@ -66,8 +67,7 @@ class RbfPolicy:
         flat = np.ascontiguousarray(states, dtype=float).reshape(-1, self.grid.inputs)
         u = np.ascontiguousarray(uniforms, dtype=float).reshape(-1)
         out = np.empty(len(flat), np.int64)
-        _act(self.w, flat, u, self.temperature, self.grid.centres, self.grid.r_cut, self.grid.sigma,
-             *self._scratch, self._idx, self._phi, out)
+        _act(self.w, flat, u, self.temperature, self.grid.shape(), self._scratch, self._idx, self._phi, out)
         return out.reshape(states.shape[:2])
 
 

@@ -16,7 +16,7 @@ import numba as nb
 import numpy as np
 
 from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
-from aerosurv_fdm.learn.rbf import RbfGrid, cells_of, neighbours
+from aerosurv_fdm.learn.rbf import RbfGrid, RbfShape, Scratch, cells_of, neighbours
 
 
 class PsevRates(NamedTuple):
@@ -151,13 +151,13 @@ def update_episode(tables: TableArrays, tau: int, actions: np.ndarray, cells: np
 
 
 @nb.njit(cache=True)
-def replay(w: np.ndarray, log_s: np.ndarray, log_a: np.ndarray, log_step: np.ndarray, centres: int, r_cut: float,
-           sigma: float, idx_a: np.ndarray, d2_a: np.ndarray, idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray,
-           idx: np.ndarray, phi: np.ndarray) -> None:
+def replay(w: np.ndarray, log_s: np.ndarray, log_a: np.ndarray, log_step: np.ndarray, grid: RbfShape,
+           scratch: Scratch, idx: np.ndarray, phi: np.ndarray) -> None:
     """Re-apply an update log to weights (zero at the log's start): the same float32 result bit for bit.
 
-    log_s (M, k), log_a (M,), log_step (M,) as UpdateLog.arrays; the rest as `neighbours`.
+    log_s (M, k), log_a (M,), log_step (M,) as UpdateLog.arrays; idx, phi (at least grid.box) as `neighbours`.
     """
+    idx_a, d2_a, idx_b, d2_b, diffs = scratch
     for m in range(log_s.shape[0]):
-        cnt = neighbours(log_s[m], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
+        cnt = neighbours(log_s[m], grid.centres, grid.r_cut, grid.sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx, phi, 0)
         apply_step(w, idx, phi, 0, cnt, log_a[m], log_step[m])

@@ -270,12 +270,13 @@ def action_weights(w: np.ndarray, idx: np.ndarray, phi: np.ndarray, start: int, 
 
 
 @nb.njit(cache=True)
-def _median_phi2(states: np.ndarray, centres: int, r_cut: float, sigma: float, idx_a: np.ndarray, d2_a: np.ndarray,
-                 idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray, idx_out: np.ndarray,
+def _median_phi2(states: np.ndarray, grid: RbfShape, scratch: Scratch, idx_out: np.ndarray,
                  phi_out: np.ndarray) -> float:
+    idx_a, d2_a, idx_b, d2_b, diffs = scratch
     sums = np.empty(states.shape[0])
     for i in range(states.shape[0]):
-        n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, 0)
+        n = neighbours(states[i], grid.centres, grid.r_cut, grid.sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out,
+                       phi_out, 0)
         acc = 0.0
         for p in range(n):
             acc += phi_out[p] * phi_out[p]
@@ -287,7 +288,7 @@ def auto_eta(grid: RbfGrid) -> float:
     """eta = 1 / median over uniform random states of sum_k phi_k(s)^2 (one update moves W by ~delta)."""
     states = np.random.default_rng(ETA_SEED).random((ETA_SAMPLES, grid.inputs))
     idx_out, phi_out = np.empty(grid.box, np.int64), np.empty(grid.box)
-    median = _median_phi2(states, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx_out, phi_out)
+    median = _median_phi2(states, grid.shape(), grid.scratch(), idx_out, phi_out)
     if median <= 0.0:
         raise GridError(
             f"with {grid.centres} centres per input over {grid.inputs} inputs most states have no unit "

@@ -28,7 +28,7 @@ PSEV_CHECKPOINT = "checkpoint.npz"  # a PSw/EV run folder's checkpoint (named he
 TrainingProgress = Callable[[int, int, float], None]  # (episodes done, episodes planned, last block's success)
 
 
-class Trainer(Protocol):
+class LearnerTrainer(Protocol):
     """What a registered trainer class builds (see the module docstring)."""
 
     def run(self, resume: bool = False) -> Any: ...
@@ -55,7 +55,7 @@ class LearnerSpec:
         return getattr(importlib.import_module(module), name)
 
     def build(self, mission: Mission, run_dir: Path, episodes: int | None = None,
-              progress: TrainingProgress | None = None, **options: Any) -> Trainer:
+              progress: TrainingProgress | None = None, **options: Any) -> LearnerTrainer:
         """The trainer of `mission` into `run_dir`; options it does not take are left out."""
         taken = {k: v for k, v in options.items() if k in self.options and v is not None}
         return self.trainer_class()(mission, run_dir, episodes=episodes, progress=progress, **taken)
