@@ -12,28 +12,20 @@ from pathlib import Path
 from typing import Any
 
 from aerosurv_fdm import api
-from aerosurv_fdm.commands.common import (
-    add_episode_options,
-    add_mission_argument,
-    emit,
-    load_mission,
-    out_folder,
-    plural,
-    resumable,
-)
+from aerosurv_fdm.commands import common
 from aerosurv_fdm.progress import Progress
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train the searchers' shared policy (PSw/EV or MAPPO) on a mission")
-    add_mission_argument(p)
+    common.add_mission_argument(p)
     add_learner_option(p)
     p.add_argument("--device", choices=api.training_devices(), default="cpu",
                    help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
-    p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--out", type=common.out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
-    add_episode_options(p, episodes=None)
+    common.add_episode_options(p, episodes=None)
     p.set_defaults(func=main)
 
 
@@ -48,7 +40,7 @@ def add_learner_option(p: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     if args.learner:
         args.overrides = [*args.overrides, f"training.learner={args.learner}"]
-    mission = api.with_seed(load_mission(args), args.seed)
+    mission = api.with_seed(common.load_mission(args), args.seed)
     run_dir = Path(args.out) if args.out else api.default_run_dir(mission)
     bar: Progress | None = None
 
@@ -62,19 +54,19 @@ def main(args: argparse.Namespace) -> int:
     intro = trainer.intro()
     if intro and not args.quiet:
         print(intro, flush=True)
-    with resumable(args, run_dir, "--resume"):
+    with common.resumable(args, run_dir, "--resume"):
         summary = trainer.run(resume=args.resume)
     if bar is not None:
         bar.close()
-    emit(args, summary.to_dict(), training_text(summary))
+    common.emit(args, summary.to_dict(), training_text(summary))
     return 0
 
 
 def training_text(summary: Any) -> str:
     """What a training call did, in words, and the success rate per block (long runs: both ends)."""
-    held = f"{summary.run_dir} holds {plural(summary.episodes, 'episode')}"
+    held = f"{summary.run_dir} holds {common.plural(summary.episodes, 'episode')}"
     if summary.trained_now:
-        head = (f"{summary.learner}: trained {plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
+        head = (f"{summary.learner}: trained {common.plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
                 f"({summary.episodes_per_s:,.0f} episodes/s); {held}")
     else:
         head = f"{summary.learner}: nothing to train, {held} already"
