@@ -4,7 +4,9 @@ Why: per-episode updates on tiny arrays are dominated by Python call overhead, n
 the whole loop in one compiled call (the world's own kernels with a batch of one, so it trains on
 whichever `detection.rule` and turn model the mission names) the time goes to the RBF sums. Every
 random number arrives as an array drawn in Python, so a chunk's result depends only on its inputs
-(deterministic, and resumable at any chunk boundary).
+(deterministic, and resumable at any chunk boundary). The kernel takes its inputs as named records
+(typing.NamedTuple, which numba compiles like tuples): the tables, the world's arrays, the scene's
+constants, the draws, the grid, the PSw/EV rates, the scratch and the log buffers.
 """
 
 from __future__ import annotations

@@ -17,12 +17,15 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn.mappo_config import CHECKPOINT as MAPPO_CHECKPOINT
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies import Policy
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.learn.run_folder import TrainingSummary
 
 PSEV_CHECKPOINT = "checkpoint.npz"  # a PSw/EV run folder's checkpoint (named here: finding one needs no numba)
 TrainingProgress = Callable[[int, int, float], None]  # (episodes done, episodes planned, last block's success)
@@ -31,7 +34,7 @@ TrainingProgress = Callable[[int, int, float], None]  # (episodes done, episodes
 class LearnerTrainer(Protocol):
     """What a registered trainer class builds (see the module docstring)."""
 
-    def run(self, resume: bool = False) -> Any: ...
+    def run(self, resume: bool = False) -> TrainingSummary: ...
 
     def policy(self, greedy: bool = False) -> Policy: ...
 
