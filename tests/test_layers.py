@@ -79,9 +79,9 @@ def circles(graph: dict[str, set[str]]) -> set[frozenset[str]]:
 
 def test_the_reader_sees_imports_of_every_form():
     assert "aerosurv_fdm.world.base" in imports("aerosurv_fdm.results")  # from x.y import Name
-    assert "aerosurv_fdm.mission" in imports("aerosurv_fdm.api")  # from pkg import module
-    assert "aerosurv_fdm.plots" in imports("aerosurv_fdm.api")  # inside a function
-    assert "aerosurv_fdm.pipeline" in imports("aerosurv_fdm.api")  # under TYPE_CHECKING
+    assert "aerosurv_fdm.mission" in imports("aerosurv_fdm.api.missions")  # from pkg import module
+    assert "aerosurv_fdm.plots" in imports("aerosurv_fdm.api.evaluation")  # inside a function
+    assert "aerosurv_fdm.pipeline" in imports("aerosurv_fdm.api.training")  # under TYPE_CHECKING
 
 
 def test_the_circle_finder_finds_a_circle():

@@ -1,4 +1,4 @@
-"""`aerosurv train MISSION [--learner psev|mappo]`: learn the searchers' shared policy into a run folder.
+"""`aerosurv train MISSION [--learner NAME]`: learn the searchers' shared policy into a run folder.
 
 The folder (default runs/<mission>__s<seed>) receives the resolved mission, metrics.csv (one row per
 block of PSw/EV, per rollout of MAPPO), the latest checkpoint and the learning curve; --resume
@@ -11,41 +11,37 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from aerosurv_fdm.commands.common import (
-    add_episode_options,
-    add_mission_argument,
-    emit,
-    load_mission,
-    out_folder,
-    plural,
-    resumable,
-)
-from aerosurv_fdm.learn.mappo_config import DEVICES
-from aerosurv_fdm.learn.trainer import Trainer, TrainingSummary, default_run_dir, with_seed
+from aerosurv_fdm import api
+from aerosurv_fdm.commands import common
 from aerosurv_fdm.progress import Progress
-
-LEARNERS = ("psev", "mappo")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train the searchers' shared policy (PSw/EV or MAPPO) on a mission")
-    add_mission_argument(p)
-    p.add_argument("--learner", choices=LEARNERS, default=None,
-                   help="psev (the paper's RBF network) or mappo (default: the mission's training.learner)")
-    p.add_argument("--device", choices=DEVICES, default="cpu",
+    common.add_mission_argument(p)
+    add_learner_option(p)
+    p.add_argument("--device", choices=api.training_devices(), default="cpu",
                    help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
-    p.add_argument("--out", type=out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--out", type=common.out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
-    add_episode_options(p, episodes=None)
+    common.add_episode_options(p, episodes=None)
     p.set_defaults(func=main)
+
+
+def add_learner_option(p: argparse.ArgumentParser) -> None:
+    """--learner: one of the registered learners."""
+    known = api.learners()
+    p.add_argument("--learner", choices=list(known), default=None,
+                   help="; ".join(f"{name}: {what}" for name, what in known.items())
+                   + " (default: the mission's training.learner)")
 
 
 def main(args: argparse.Namespace) -> int:
     if args.learner:
         args.overrides = [*args.overrides, f"training.learner={args.learner}"]
-    mission = with_seed(load_mission(args), args.seed)
-    run_dir = Path(args.out) if args.out else default_run_dir(mission)
+    mission = api.with_seed(common.load_mission(args), args.seed)
+    run_dir = Path(args.out) if args.out else api.default_run_dir(mission)
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:
@@ -54,28 +50,23 @@ def main(args: argparse.Namespace) -> int:
             bar = Progress(total, f"train {mission.name}", quiet=args.quiet)
         bar.update(done, f"success {100 * success:5.1f}% (last block)")
 
-    trainer: Any
-    if mission.training.learner == "mappo":
-        from aerosurv_fdm.learn.mappo import MappoTrainer  # torch only when it is used
-
-        trainer = MappoTrainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
-    else:
-        trainer = Trainer(mission, run_dir, episodes=args.episodes, progress=progress)
-        if not args.quiet:
-            print(f"eta = {trainer.eta:.6g} ({'mission' if mission.learner.eta > 0 else 'auto'})", flush=True)
-    with resumable(args, run_dir, "--resume"):
+    trainer = api.make_trainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
+    intro = trainer.intro()
+    if intro and not args.quiet:
+        print(intro, flush=True)
+    with common.resumable(args, run_dir, "--resume"):
         summary = trainer.run(resume=args.resume)
     if bar is not None:
         bar.close()
-    emit(args, summary.to_dict(), training_text(summary))
+    common.emit(args, summary.to_dict(), training_text(summary))
     return 0
 
 
-def training_text(summary: TrainingSummary) -> str:
+def training_text(summary: Any) -> str:
     """What a training call did, in words, and the success rate per block (long runs: both ends)."""
-    held = f"{summary.run_dir} holds {plural(summary.episodes, 'episode')}"
+    held = f"{summary.run_dir} holds {common.plural(summary.episodes, 'episode')}"
     if summary.trained_now:
-        head = (f"{summary.learner}: trained {plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
+        head = (f"{summary.learner}: trained {common.plural(summary.trained_now, 'episode')} in {summary.wall_s:.1f} s "
                 f"({summary.episodes_per_s:,.0f} episodes/s); {held}")
     else:
         head = f"{summary.learner}: nothing to train, {held} already"

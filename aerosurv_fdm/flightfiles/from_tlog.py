@@ -43,7 +43,8 @@ def _area(episodes: list[Episode], cfg: MavlinkConfig, mission: Mission | None) 
         lat, lon = float(np.mean([s.lat_deg for s in pts])), float(np.mean([s.lon_deg for s in pts]))
     frame = LocalFrame(lat, lon)
     firsts = [ep.ufv_samples[0] for ep in episodes if ep.ufv_samples]
-    radius = max((math.hypot(*frame.point_plane_rotation(s.lat_deg, s.lon_deg)[:2]) * 1000.0 for s in firsts), default=0.0)
+    radius = max((math.hypot(*frame.point_plane_rotation(s.lat_deg, s.lon_deg)[:2]) * 1000.0 for s in firsts),
+                 default=0.0)
     return lat, lon, radius, 0.0
 
 

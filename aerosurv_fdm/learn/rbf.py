@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -28,6 +29,26 @@ ETA_SEED = 20240601  # fixed so eta depends on the grid only, never on the run s
 
 class GridError(AerosurvError):
     """An RBF grid that cannot be built (too many units for memory or the enumeration buffers)."""
+
+
+class RbfShape(NamedTuple):
+    """What a compiled kernel needs to know of the grid (a record, not five loose values)."""
+
+    inputs: int
+    centres: int
+    r_cut: float
+    sigma: float
+    box: int
+
+
+class Scratch(NamedTuple):
+    """Work buffers of `neighbours` (a tuple: `*scratch` passes them on in this order)."""
+
+    idx_a: np.ndarray
+    d2_a: np.ndarray
+    idx_b: np.ndarray
+    d2_b: np.ndarray
+    diffs: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -82,7 +103,10 @@ class RbfGrid:
                 f"state.condition 1"
             )
 
-    def scratch(self) -> tuple[np.ndarray, ...]:
+    def shape(self) -> RbfShape:
+        return RbfShape(self.inputs, self.centres, self.r_cut, self.sigma, self.box)
+
+    def scratch(self) -> Scratch:
         """Work buffers of `neighbours`: two (index, squared distance) pairs and one input's offsets."""
         if self.box > 50_000_000:
             raise GridError(
@@ -90,7 +114,7 @@ class RbfGrid:
                 f"centres per input over {self.inputs} inputs); raise learner.eps or lower learner.sigma"
             )
         n = self.box
-        return np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres)
+        return Scratch(np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(self.centres))
 
 
 def _available_bytes() -> int:
@@ -247,12 +271,13 @@ def action_weights(w: np.ndarray, idx: np.ndarray, phi: np.ndarray, start: int, 
 
 
 @nb.njit(cache=True)
-def _median_phi2(states: np.ndarray, centres: int, r_cut: float, sigma: float, idx_a: np.ndarray, d2_a: np.ndarray,
-                 idx_b: np.ndarray, d2_b: np.ndarray, diffs: np.ndarray, idx_out: np.ndarray,
+def _median_phi2(states: np.ndarray, grid: RbfShape, scratch: Scratch, idx_out: np.ndarray,
                  phi_out: np.ndarray) -> float:
+    idx_a, d2_a, idx_b, d2_b, diffs = scratch
     sums = np.empty(states.shape[0])
     for i in range(states.shape[0]):
-        n = neighbours(states[i], centres, r_cut, sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out, phi_out, 0)
+        n = neighbours(states[i], grid.centres, grid.r_cut, grid.sigma, idx_a, d2_a, idx_b, d2_b, diffs, idx_out,
+                       phi_out, 0)
         acc = 0.0
         for p in range(n):
             acc += phi_out[p] * phi_out[p]
@@ -264,7 +289,7 @@ def auto_eta(grid: RbfGrid) -> float:
     """eta = 1 / median over uniform random states of sum_k phi_k(s)^2 (one update moves W by ~delta)."""
     states = np.random.default_rng(ETA_SEED).random((ETA_SAMPLES, grid.inputs))
     idx_out, phi_out = np.empty(grid.box, np.int64), np.empty(grid.box)
-    median = _median_phi2(states, grid.centres, grid.r_cut, grid.sigma, *grid.scratch(), idx_out, phi_out)
+    median = _median_phi2(states, grid.shape(), grid.scratch(), idx_out, phi_out)
     if median <= 0.0:
         raise GridError(
             f"with {grid.centres} centres per input over {grid.inputs} inputs most states have no unit "
