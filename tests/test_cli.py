@@ -213,7 +213,7 @@ def test_run_evaluates_on_held_out_episodes_and_the_same_on_ray_workers(tmp_path
                 for name, ev in report["evaluation"].items()}
 
     assert outcomes(spread) == outcomes(alone) and set(outcomes(alone)) == {"trained", "random", "pursuit",
-                                                                             "intercept"}
+                                                                             "intercept", "encircle"}
 
 
 @pytest.mark.parametrize("content", ["text", "npz-without-meta", "pickled-meta"])
