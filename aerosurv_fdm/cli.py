@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     compiled.on_next_compile(None if getattr(args, "quiet", False) else _compile_notice)
     try:
         return int(args.func(args) or 0)
-    except (AerosurvError, OSError) as exc:  # OSError: a path the user gave that cannot be read or written
+    except (AerosurvError, OSError, ImportError) as exc:  # OSError: a path; ImportError: an optional package
         line = user_error(exc)
         if line is None:
             raise

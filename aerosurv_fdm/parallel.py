@@ -25,9 +25,8 @@ from functools import cache
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
-from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.errors import AerosurvError, require
 
-RAY_REQUIREMENT = "ray[client]==2.58.0"
 MAX_RETRIES = 3  # a task whose worker dies (OOM, kill -9, lost node) runs again, up to this often
 # Ray's cost per task with tasks queued ahead, per worker: 3.5-4.5 ms measured by tools/bench_ray.py on
 # the 2-core machine, quiet and loaded. It sets the fewest items per task that keep it under OVERHEAD_BUDGET.
@@ -230,11 +229,7 @@ class Runner:
 
 def _connect(workers: Workers) -> tuple[Any, bool]:
     """The ray module, connected; True if this call started the session (and must shut it down)."""
-    try:
-        import ray
-    except ImportError:
-        raise ClusterError(f"--workers {workers.count} needs Ray, which is not installed here: "
-                           f"pip install '{RAY_REQUIREMENT}'") from None
+    ray = require("ray", f"--workers {workers.count}")
     if workers.address is not None:
         _reachable(workers.address)
     if ray.is_initialized():

@@ -27,7 +27,7 @@ HEADING = 270.0
 
 def _mavproxy() -> list[str]:
     """The MAVProxy command; CI installs it with the test extra, so its absence is a failure, not a skip."""
-    assert Path(MAVPROXY).exists(), "MAVProxy is missing: pip install -e '.[test]'"
+    assert Path(MAVPROXY).exists(), "MAVProxy is missing: pip install -e '.[gcs]'"
     return [sys.executable, MAVPROXY]
 
 

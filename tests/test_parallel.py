@@ -281,7 +281,8 @@ def one_line_error(capsys) -> str:
 def test_missing_ray_is_a_one_line_error(capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now fails as on a machine without it
     assert main(["evaluate", "smoke", "--policy", "random", "--episodes", "10", "--workers", "2"]) == 2
-    assert "needs Ray" in one_line_error(capsys)
+    err = one_line_error(capsys)
+    assert "--workers 2 needs ray" in err and "aerosurv_fdm[cluster]" in err
 
 
 def test_an_unreachable_cluster_is_a_one_line_error(capsys):

@@ -14,11 +14,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-import jsbsim
 import yaml
 
+from aerosurv_fdm.errors import require
 from aerosurv_fdm.resources import data_dir
 from aerosurv_fdm.world.jsbsim.errors import FlightError
+
+jsbsim = require("jsbsim", "the JSBSim backend")
 
 AIRCRAFT_DIR = data_dir("aircraft")
 FT = 0.3048
