@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import json
-
 import pytest
+from support.cli import json_tail as _json_tail
 
 from aerosurv_fdm.cli import main
-
-
-def _json_tail(out: str) -> dict:
-    return json.loads(out.strip().splitlines()[-1])
 
 
 @pytest.mark.parametrize("policy", ["random", "pursuit", "intercept"])
@@ -233,6 +228,7 @@ def test_summary_texts_are_plain(smoke_run, tmp_path, capsys):
     assert header.index("success") + len("success") == row.index("%") + 1  # the first rate sits under its name
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("command", ["train", "run"])
 def test_ctrl_c_in_training_says_how_to_resume(command, tmp_path):
     """Defect 3: Ctrl-C in train/run gave numba's SystemError traceback and rc 1.

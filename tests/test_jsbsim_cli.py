@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from support.cli import json_tail
 
 from aerosurv_fdm.cli import main
 
@@ -16,7 +16,7 @@ SHORT = ["--set", "failures.t_max=1"]  # one decision step per episode keeps the
 
 def run_json(capsys: pytest.CaptureFixture, argv: list[str]) -> dict:
     assert main(argv) == 0
-    return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    return json_tail(capsys.readouterr().out)
 
 
 def test_evaluate_jsbsim_has_the_kinematic_keys_plus_realtime_factor(capsys: pytest.CaptureFixture) -> None:

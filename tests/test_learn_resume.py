@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import os
 import signal
 import subprocess
@@ -11,6 +10,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
+from support.cli import metrics_rows as _metrics
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.learn import checkpoint
@@ -20,11 +21,6 @@ from aerosurv_fdm.learn.trainer import Trainer
 
 EPISODES = 20_000
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _metrics(run: Path) -> list[dict[str, str]]:
-    with open(run / "metrics.csv", newline="") as fh:
-        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
 
 
 def _train(out: Path, *extra: str) -> subprocess.Popen:
@@ -40,6 +36,7 @@ def _done(out: Path) -> int:
         return 0
 
 
+@pytest.mark.e2e
 def test_kill_and_resume_is_identical(tmp_path):
     mission = mission_mod.load("smoke")
     reference = Trainer(mission, tmp_path / "ref", episodes=EPISODES)

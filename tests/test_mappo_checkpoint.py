@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import os
 import signal
 import subprocess
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support.cli import metrics_rows as _metrics
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
@@ -96,11 +96,6 @@ def test_resume_refuses_another_mission(trained, tmp_path):
         MappoTrainer(other, run, episodes=512).run(resume=True)
 
 
-def _metrics(run: Path) -> list[dict[str, str]]:
-    with open(run / "metrics.csv", newline="") as fh:
-        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
-
-
 def _done(out: Path) -> int:
     try:
         return mappo_checkpoint.load(out)[1]["episodes_done"]
@@ -108,6 +103,7 @@ def _done(out: Path) -> int:
         return 0
 
 
+@pytest.mark.e2e
 def test_kill_and_resume_gives_identical_metrics(tmp_path):
     episodes, sets = 128 * 14, [a for o in TINY for a in ("--set", o)]
     reference = MappoTrainer(mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY)), tmp_path / "ref",
@@ -132,6 +128,7 @@ def test_kill_and_resume_gives_identical_metrics(tmp_path):
     assert np.array_equal(again.probabilities(states), reference.policy().probabilities(states))
 
 
+@pytest.mark.e2e
 def test_ctrl_c_ends_training_resumably(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "aerosurv_fdm.cli", "train", "paper-cond2", "--learner", "mappo", "--episodes",

@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import json
-
 import pytest
 import torch
+from support.cli import json_tail as _json_tail
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.learn import mappo_checkpoint
 
 TINY = ("mappo.envs=128", "mappo.hidden=32", "mappo.embed=8", "mappo.epochs=2", "mappo.minibatches=2")
-
-
-def _json_tail(out: str) -> dict:
-    return json.loads(out.strip().splitlines()[-1])
 
 
 def _sets(*overrides: str) -> list[str]:

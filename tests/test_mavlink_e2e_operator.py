@@ -18,11 +18,14 @@ import subprocess
 import time
 from collections import defaultdict
 
-from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_fly, _start_mavproxy, _stop
+import pytest
+from support.mavproxy import Console, quit_mavproxy, start_fly, start_mavproxy, stop
+from support.ports import free_udp_port
 
 from aerosurv_fdm.geodesy import LocalFrame
 from aerosurv_fdm.mavlink import link, modes, tlog
 
+pytestmark = pytest.mark.e2e
 LONG = ["--set", "ufv.speed_kmh=100", "--set", "detection.radius_km=1", "--set", "failures.t_max=200"]
 LOITER_KM = 2.5  # mavlink.loiter_radius_m of the quickstart mission
 
@@ -57,14 +60,14 @@ class Observer:
 
 
 def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
-    gcs_port, obs_port = _free_udp_port(2)
+    gcs_port, obs_port = free_udp_port(2)
     observer = Observer(obs_port)
     flight_log = tmp_path / "fly.tlog"
-    fly = _start_fly(tmp_path / "out", "--backend", "jsbsim", "--guidance", "mavlink",
-                     "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--gcs", f"udpout:127.0.0.1:{obs_port}",
-                     "--speed", "300", "--episodes", "3",
-                     "--tlog", str(flight_log), *LONG, stderr=subprocess.PIPE)
-    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}")
+    fly = start_fly(tmp_path / "out", "--backend", "jsbsim", "--guidance", "mavlink",
+                    "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--gcs", f"udpout:127.0.0.1:{obs_port}",
+                    "--speed", "300", "--episodes", "3",
+                    "--tlog", str(flight_log), *LONG, stderr=subprocess.PIPE)
+    mavproxy = start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}")
     frame = LocalFrame(45.0, 10.0)
     try:
         console = Console(mavproxy)
@@ -145,8 +148,8 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         fly.send_signal(signal.SIGINT)  # the tlog is closed on the way out
         assert fly.wait(timeout=30) == 130
     finally:
-        _quit_mavproxy(mavproxy)
-        _stop(fly)
+        quit_mavproxy(mavproxy)
+        stop(fly)
         observer.link.close()
     printed = "\n".join(console.seen)
     assert "FTP: request timed out" not in printed

@@ -12,10 +12,13 @@ from __future__ import annotations
 import subprocess
 import time
 
-from test_mavlink_e2e_mavproxy import _free_udp_port, _start_fly, _stop
+import pytest
+from support.mavproxy import start_fly, stop
+from support.ports import free_udp_port
 
 from aerosurv_fdm.mavlink import link
 
+pytestmark = pytest.mark.e2e
 QGC_SYSID, QGC_COMPID = 255, 190
 ANSWER_S = 10.0  # a generous bound for one answer; loopback answers take milliseconds
 AVAILABLE_MODES, COMPONENT_METADATA = 435, 397  # QGC 5 asks for these; the dialect here has neither
@@ -96,10 +99,10 @@ class Qgc:
 
 
 def test_qgc_initial_connect_completes_with_every_answer(tmp_path):
-    port = _free_udp_port()
+    port = free_udp_port()
     qgc = Qgc(port)
-    fly = _start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
-                     "--episodes", "50", stderr=subprocess.PIPE)
+    fly = start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
+                    "--episodes", "50", stderr=subprocess.PIPE)
     try:
         vehicles = set()
         deadline = time.monotonic() + 60.0  # the first run compiles kernels
@@ -117,5 +120,5 @@ def test_qgc_initial_connect_completes_with_every_answer(tmp_path):
             assert got[1][0].command == link.CMD_NAV_FENCE_CIRCLE_INCLUSION
         assert fly.poll() is None, fly.stderr.read()
     finally:
-        _stop(fly)
+        stop(fly)
         qgc.link.close()

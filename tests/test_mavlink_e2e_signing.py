@@ -6,19 +6,22 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_fly, _start_mavproxy, _stop
+from support.mavproxy import Console, quit_mavproxy, start_fly, start_mavproxy, stop
+from support.ports import free_udp_port
 
 from aerosurv_fdm.mavlink.signing import generate
+
+pytestmark = pytest.mark.e2e
 
 
 def _run(
     tmp_path: Path, key: Path, passphrase: str | None
 ) -> tuple[Console, subprocess.Popen, subprocess.Popen]:
-    port = _free_udp_port()
-    fly = _start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
-                     "--episodes", "50", "--signing-key", str(key))
+    port = free_udp_port()
+    fly = start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{port}", "--speed", "60",
+                    "--episodes", "50", "--signing-key", str(key))
     keyed = [f"--cmd=signing key {passphrase}"] if passphrase else []
-    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}", *keyed)
+    mavproxy = start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}", *keyed)
     return Console(mavproxy), mavproxy, fly
 
 
@@ -38,5 +41,5 @@ def test_only_a_keyed_mavproxy_is_obeyed(tmp_path, keyed):
             console.send("status HEARTBEAT")
             console.expect(r"custom_mode : 10\b", timeout=5)  # still AUTO
     finally:
-        _quit_mavproxy(mavproxy)
-        _stop(fly)
+        quit_mavproxy(mavproxy)
+        stop(fly)

@@ -7,7 +7,7 @@ import os
 import time
 
 import numpy as np
-from test_mavlink_support import (
+from support.mavlink import (
     GCS_COMPID,
     GCS_SYSID,
     acks,

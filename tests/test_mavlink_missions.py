@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, exchange, make_fleet, texts
+from support.mavlink import GCS_COMPID, GCS_SYSID, exchange, make_fleet, texts
 
 from aerosurv_fdm.mavlink import link, modes
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, exchange, make_fleet, set_mode, texts
+from support.mavlink import GCS_COMPID, GCS_SYSID, exchange, make_fleet, set_mode, texts
 
 from aerosurv_fdm.mavlink import link, modes
 

@@ -3,28 +3,25 @@
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
+
+import pytest
+from support.ports import free_udp_port
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.mavlink.signing import generate
 from aerosurv_fdm.policies.resolve import make_policy
 
+pytestmark = pytest.mark.e2e
 EPISODES = 8
-
-
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_external_signed_pilot_matches_direct(tmp_path):
     key = tmp_path / "fleet.key"
     generate(key)
-    port = _free_udp_port()
+    port = free_udp_port()
     cli = [sys.executable, "-m", "aerosurv_fdm.cli"]
     fleet = subprocess.Popen(
         [

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, make_fleet
+from support.mavlink import GCS_COMPID, GCS_SYSID, acks, command_long, make_fleet
 
 from aerosurv_fdm.mavlink import link
 

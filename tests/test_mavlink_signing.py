@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, acks, command_long, exchange, make_fleet, set_guided, set_mode
+from support.mavlink import GCS_COMPID, GCS_SYSID, acks, command_long, exchange, make_fleet, set_guided, set_mode
 
 from aerosurv_fdm.mavlink import link, modes
 from aerosurv_fdm.mavlink.modes import AUTO as MODE_AUTO

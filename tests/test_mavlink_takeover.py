@@ -11,7 +11,7 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from test_mavlink_support import GCS_COMPID, GCS_SYSID, command_int, set_mode
+from support.mavlink import GCS_COMPID, GCS_SYSID, command_int, set_mode
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mavlink import link, modes

@@ -99,12 +99,14 @@ def test_writer_reader_round_trip(tmp_path):
     assert [m.custom_mode for _, m in back] == list(range(5))
 
 
+@pytest.mark.e2e
 def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
-    from test_mavlink_e2e_mavproxy import Console, _free_udp_port, _quit_mavproxy, _start_mavproxy
+    from support.mavproxy import Console, quit_mavproxy, start_mavproxy
+    from support.ports import free_udp_port
 
     path, _ = flown
-    port = _free_udp_port()
-    mavproxy = _start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}")
+    port = free_udp_port()
+    mavproxy = start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{port}")
     try:
         console = Console(mavproxy)
         console.expect(r"Waiting for heartbeat", timeout=30)
@@ -123,4 +125,4 @@ def test_mavproxy_watches_a_replayed_tlog(flown, tmp_path):
         for sysid in (1, 2, 3, 10):
             console.expect(rf"Detected vehicle {sysid}:1", timeout=15)
     finally:
-        _quit_mavproxy(mavproxy)
+        quit_mavproxy(mavproxy)

@@ -6,7 +6,7 @@ import math
 import os
 import struct
 
-from test_mavlink_support import (
+from support.mavlink import (
     GCS_COMPID,
     GCS_SYSID,
     command_int,
@@ -16,8 +16,8 @@ from test_mavlink_support import (
     set_mode,
     texts,
 )
-from test_mavlink_support import exchange as _exchange
-from test_mavlink_support import results as _results
+from support.mavlink import exchange as _exchange
+from support.mavlink import results as _results
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402 - MAVProxy's own mode names, to check ours against

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from raycluster import descendants, free_port
+from support.ports import free_tcp_port
+from support.raycluster import descendants
 
 from aerosurv_fdm import evaluate, mission, parallel
 from aerosurv_fdm.cli import main
@@ -286,7 +287,7 @@ def test_missing_ray_is_a_one_line_error(capsys, monkeypatch):
 
 
 def test_an_unreachable_cluster_is_a_one_line_error(capsys):
-    port = free_port()  # nothing listens there
+    port = free_tcp_port()  # nothing listens there
     for address in (f"127.0.0.1:{port}", f"ray://127.0.0.1:{port}"):
         assert main(["evaluate", "smoke", "--policy", "random", "--episodes", "10", "--workers", "2",
                      "--ray-address", address]) == 2

@@ -1,4 +1,4 @@
-"""A Ray cluster of two nodes made with `ray start` on this machine (the README's 'Running on a cluster'):
+"""A Ray cluster of two nodes made with `ray start` on this machine (docs/usage.md, 'Running on a cluster'):
 an evaluation spread over both nodes gives the per-episode results of the serial run."""
 
 from __future__ import annotations
@@ -8,7 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from raycluster import LocalCluster
+import pytest
+from support.raycluster import LocalCluster
+
+pytestmark = pytest.mark.e2e
 
 AEROSURV = str(Path(sys.executable).with_name("aerosurv"))
 

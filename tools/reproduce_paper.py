@@ -2,8 +2,8 @@
 
 Why: one command re-runs the three learning conditions (the runs of an `aerosurv sweep`: resumable, a
 finished run folder is reused, and with --workers N they train side by side on Ray workers) and puts our
-numbers beside the paper's, with the spread over seeds, so the README can show exactly how far a preset
-is from the publication.
+numbers beside the paper's, with the spread over seeds, so docs/reproduction.md shows exactly how far a
+preset is from the publication.
 
 Run:
   .venv/bin/python tools/reproduce_paper.py [--missions-prefix paper|paper-calibrated] [--seeds 3]
@@ -148,42 +148,29 @@ def table(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def section(summary: dict[str, Any], figures: str = "figures", level: str = "##") -> str:
-    """The docs/reproduction.md (or README) section of one prefix; `figures` is the figure folder seen from there."""
+def section(summary: dict[str, Any]) -> str:
+    """The docs/reproduction.md section of one prefix."""
     prefix, f8 = summary["prefix"], summary["fig8"]
     return "\n".join([
-        f"{level} Missions `{prefix}-cond1..3`", "",
+        f"## Missions `{prefix}-cond1..3`", "",
         f"Command: `{summary['command']}` ({summary['episodes']} episodes per run, seeds "
         f"{', '.join(map(str, summary['seeds']))}; compiled training loop {summary['training_loop_s']:.0f} s summed "
         "over the runs, from their metrics.csv; finished run folders are reused, not retrained).", "",
         "All rates in % of the episodes of a 1000-episode block (first block = episodes 1-1000, final block = "
         "19 001-20 000 for 20 000 episodes); ours = mean over seeds, (min-max) over seeds.", "",
         table(summary), "",
-        f"![Fig. 7, {prefix}]({figures}/fig7-{prefix}.png)", "",
+        f"![Fig. 7, {prefix}](figures/fig7-{prefix}.png)", "",
         f"Fig. 8: the same UFV episode flown by the trained condition-1 and condition-2 policies (seed "
         f"{f8['seed']}, {f8['policy']}). Among {f8['episodes']} fresh episodes (root seed "
         f"{FIG8_SEED_OFFSET + f8['seed']}), condition 1 detected {f8['cond1_success']:.1f} % and condition 2 "
         f"{f8['cond2_success']:.1f} %; {f8['only_cond2']} were detected only by condition 2 and "
         f"{f8['only_cond1']} only by condition 1. Drawn: episode {f8['picked']} ({f8['picked_because']}).", "",
-        f"![Fig. 8, {prefix}]({figures}/fig8-{prefix}.png)", ""])
+        f"![Fig. 8, {prefix}](figures/fig8-{prefix}.png)", ""])
 
 
 def _summaries() -> list[dict[str, Any]]:
     summaries = [json.loads(p.read_text(encoding="utf-8")) for p in sorted(FIGURES.glob("reproduce-*.json"))]
     return sorted(summaries, key=lambda s: (s["prefix"] != "paper", s["prefix"]))
-
-
-def write_readme() -> Path:
-    """The README's reproduction block (between its two markers) from the same summaries, so it is never typed."""
-    path = DOCS.parent / "README.md"
-    text = path.read_text(encoding="utf-8")
-    begin, end = "<!-- reproduction:begin -->", "<!-- reproduction:end -->"
-    if begin not in text or end not in text:
-        raise SystemExit(f"{path}: no {begin} ... {end} block to fill")
-    block = "\n".join(section(s, "docs/figures", "####") for s in _summaries())
-    head, rest = text.split(begin, 1)
-    path.write_text(f"{head}{begin}\n{block}\n{end}{rest.split(end, 1)[1]}", encoding="utf-8")
-    return path
 
 
 def write_doc() -> Path:
@@ -209,11 +196,11 @@ def main() -> None:
     ap.add_argument("--fig8-episodes", type=int, default=200)
     ap.add_argument("--no-docs", action="store_true", help="do not write docs/figures and docs/reproduction.md")
     ap.add_argument("--docs-only", action="store_true",
-                    help="only rewrite docs/reproduction.md and the README block from docs/figures/*.json")
+                    help="only rewrite docs/reproduction.md from docs/figures/*.json")
     add_worker_options(ap, "training runs")
     args = ap.parse_args()
     if args.docs_only:
-        print(f"wrote {write_doc().relative_to(ROOT)} and the block in {write_readme().relative_to(ROOT)}")
+        print(f"wrote {write_doc().relative_to(ROOT)}")
         return
     prefix, seeds = args.missions_prefix, parse_seeds(args.seeds)
     out = Path(args.out) / prefix
@@ -257,8 +244,7 @@ def main() -> None:
         shutil.copyfile(out / "fig7.png", FIGURES / f"fig7-{prefix}.png")
         shutil.copyfile(out / "fig8.png", FIGURES / f"fig8-{prefix}.png")
         (FIGURES / f"reproduce-{prefix}.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
-        print(f"wrote {write_doc().relative_to(ROOT)}, the block in {write_readme().relative_to(ROOT)} and "
-              f"docs/figures/fig7-{prefix}.png, fig8-{prefix}.png")
+        print(f"wrote {write_doc().relative_to(ROOT)} and docs/figures/fig7-{prefix}.png, fig8-{prefix}.png")
 
 
 if __name__ == "__main__":

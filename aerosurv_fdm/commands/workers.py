@@ -23,7 +23,7 @@ def add_worker_options(p: argparse.ArgumentParser, what: str = "episodes") -> No
                    help=f"run {what} in N parallel Ray workers (default 1: in this process, no Ray)")
     g.add_argument("--ray-address", type=ray_address, default=None, metavar="ADDR",
                    help="join a running Ray cluster (auto, HOST:PORT or ray://HOST:PORT) instead of starting "
-                        "a local one; see the README, 'Running on a cluster'")
+                        "a local one; see docs/usage.md, 'Running on a cluster'")
 
 
 def workers_of(args: argparse.Namespace) -> Workers:

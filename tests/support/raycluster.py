@@ -1,4 +1,4 @@
-"""A Ray cluster of local nodes started with `ray start`, exactly as the README's 'Running on a cluster' says.
+"""A Ray cluster of local nodes started with `ray start`, exactly as docs/usage.md's 'Running on a cluster' says.
 
 Why here and not `ray stop`: `ray stop` ends every Ray process of the machine, including other people's;
 this stops only the processes of the cluster it started (found by its GCS port, and their children).
@@ -8,20 +8,15 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+from support.ports import free_tcp_port
+
 RAY = Path(sys.executable).with_name("ray")
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _processes() -> dict[int, tuple[int, str]]:
@@ -54,11 +49,11 @@ class LocalCluster:
     """`ray start --head` plus `ray start --address` for each further node, all on this machine."""
 
     def __init__(self, nodes: int = 2, cpus_per_node: int = 1) -> None:
-        self.port = free_port()
+        self.port = free_tcp_port()
         self.address = f"127.0.0.1:{self.port}"
         self.env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
         head = [str(RAY), "start", "--head", f"--port={self.port}", f"--num-cpus={cpus_per_node}",
-                "--include-dashboard=false", "--disable-usage-stats", f"--ray-client-server-port={free_port()}"]
+                "--include-dashboard=false", "--disable-usage-stats", f"--ray-client-server-port={free_tcp_port()}"]
         self._start(head)
         for _ in range(nodes - 1):
             self._start([str(RAY), "start", f"--address={self.address}", f"--num-cpus={cpus_per_node}",

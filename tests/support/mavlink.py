@@ -1,4 +1,4 @@
-"""Helpers for the MAVLink tests: a fleet on an in-memory link and a GCS-side codec (no tests here)."""
+"""The MAVLink tests' fleet on an in-memory link and a GCS-side codec."""
 
 from __future__ import annotations
 

@@ -1,0 +1,1 @@
+"""Helpers the tests share (no tests here): import them as `from support.NAME import ...`."""
