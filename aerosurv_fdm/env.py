@@ -21,10 +21,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from gymnasium import spaces
-from pettingzoo import ParallelEnv
 
 from aerosurv_fdm import mission as mission_mod
+from aerosurv_fdm.errors import require
 from aerosurv_fdm.evaluate import Trajectory
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.sentinel import Sentinel, observe_into
@@ -33,6 +32,9 @@ from aerosurv_fdm.world.backends import BACKENDS, make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
+
+spaces = require("gymnasium.spaces", "aerosurv_fdm.env")
+ParallelEnv = require("pettingzoo", "aerosurv_fdm.env").ParallelEnv
 
 RENDER_MODES = ("rgb_array",)
 

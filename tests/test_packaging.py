@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 import re
 import subprocess
@@ -106,7 +107,15 @@ def test_the_library_alone_checks_evaluates_and_trains_psev(tmp_path):
         assert done.returncode == 0, done.stderr
 
 
-def test_missing_extra_is_also_an_import_error():
-    with pytest.raises(ImportError, match=r"aerosurv_fdm\[env\]"):
-        require("pettingzoo.no_such_module_here", "the environment")
+def test_the_env_without_pettingzoo_names_its_extra_and_is_an_import_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pettingzoo", None)  # `import pettingzoo` fails as where it is not installed
+    monkeypatch.delitem(sys.modules, "aerosurv_fdm.env", raising=False)
+    with pytest.raises(ImportError, match=r"aerosurv_fdm\.env needs pettingzoo, .*'aerosurv_fdm\[env\]'$"):
+        importlib.import_module("aerosurv_fdm.env")
+
+
+def test_a_missing_package_that_is_not_optional_stays_a_plain_import_error():
     assert missing_extra(ModuleNotFoundError("No module named 'numpy'", name="numpy")) is None
+    with pytest.raises(ModuleNotFoundError) as caught:
+        require("no_such_package_anywhere")
+    assert missing_extra(caught.value) is None
