@@ -32,11 +32,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
-from pettingzoo import ParallelEnv
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import seeds
+from aerosurv_fdm.errors import require
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.results import Trajectory
 from aerosurv_fdm.sentinel import Sentinel, observe_into
@@ -46,6 +45,9 @@ from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.jsbsim.errors import FlightError
 from aerosurv_fdm.world.params import physics_params
+
+spaces = require("gymnasium.spaces", "aerosurv_fdm.env")
+ParallelEnv = require("pettingzoo", "aerosurv_fdm.env").ParallelEnv
 
 RENDER_MODES = ("rgb_array",)
 DTYPES = ("float64", "float32")

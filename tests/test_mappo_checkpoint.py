@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import os
@@ -15,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from support.cli import metrics_rows as _metrics
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
@@ -125,10 +125,6 @@ def test_a_checkpoint_in_the_old_layout_resumes_as_the_new_one_does(trained, tmp
     assert _metrics(old) == _metrics(new)
 
 
-def _metrics(run: Path) -> list[dict[str, str]]:
-    with open(run / "metrics.csv", newline="") as fh:
-        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
-
 
 def _done(out: Path) -> int:
     try:
@@ -137,6 +133,7 @@ def _done(out: Path) -> int:
         return 0
 
 
+@pytest.mark.e2e
 def test_kill_and_resume_gives_identical_metrics(tmp_path):
     episodes, sets = 128 * 14, [a for o in TINY for a in ("--set", o)]
     reference = MappoTrainer(mission_mod.load("paper-cond2", ("training.learner=mappo", *TINY)), tmp_path / "ref",
@@ -161,6 +158,7 @@ def test_kill_and_resume_gives_identical_metrics(tmp_path):
     assert np.array_equal(again.probabilities(states), reference.policy().probabilities(states))
 
 
+@pytest.mark.e2e
 def test_ctrl_c_ends_training_resumably(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "aerosurv_fdm.cli", "train", "paper-cond2", "--learner", "mappo", "--episodes",
