@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 
 import pytest
+from support.mavlink import make_fleet
 from test_mavlink_missions import _download
-from test_mavlink_support import make_fleet
 
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.mavlink import link

@@ -11,7 +11,10 @@ import os
 import subprocess
 import time
 
-from test_mavlink_e2e_mavproxy import _free_udp_port, _start_fly, _stop
+import pytest
+from support.mavproxy import start_fly as _start_fly
+from support.mavproxy import stop as _stop
+from support.ports import free_udp_port as _free_udp_port
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.geodesy import LocalFrame
@@ -19,6 +22,8 @@ from aerosurv_fdm.world.episodes import searcher_start
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
+
+pytestmark = pytest.mark.e2e
 
 REQUEST_MESSAGE = mavutil.mavlink.MAV_CMD_REQUEST_MESSAGE
 WAIT_S = 90.0  # the first run compiles kernels; then everything arrives within seconds

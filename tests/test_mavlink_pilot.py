@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from test_mavlink_support import Clock
+from support.mavlink import Clock
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.geodesy import LocalFrame

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from test_mavlink_support import make_fleet
+from support.mavlink import make_fleet
 
 from aerosurv_fdm.mavlink import link, protocol
 from aerosurv_fdm.world.base import Outcome
