@@ -325,8 +325,8 @@ def test_deferred_interrupt_raises_after_the_block():
     ran = []
     with pytest.raises(KeyboardInterrupt):
         with compiled.deferred_interrupt():
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.01)  # the handler runs here and only takes note
+            signal.raise_signal(signal.SIGINT)  # to this thread, so the handler runs before the next line
+            time.sleep(0.01)  # the handler has run and only taken note
             ran.append("rest of the block")
     assert ran == ["rest of the block"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

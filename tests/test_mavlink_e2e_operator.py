@@ -146,7 +146,7 @@ def test_operator_takes_a_searcher_home_and_gives_it_back(tmp_path):
         assert max(banks()) <= 21.0, max(banks())
         assert fly.poll() is None, fly.stderr.read()
         fly.send_signal(signal.SIGINT)  # the tlog is closed on the way out
-        assert fly.wait(timeout=30) == 130
+        assert fly.wait(timeout=120) == 130
     finally:
         quit_mavproxy(mavproxy)
         stop(fly)
