@@ -322,14 +322,19 @@ def test_compile_notice_fires_once_and_only_for_a_compilation():
 
 
 def test_deferred_interrupt_raises_after_the_block():
+    # over Python's own handler, as in a terminal (a shell's background job inherits SIGINT ignored)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     ran = []
-    with pytest.raises(KeyboardInterrupt):
-        with compiled.deferred_interrupt():
-            signal.raise_signal(signal.SIGINT)  # to this thread, so the handler runs before the next line
-            time.sleep(0.01)  # the handler has run and only taken note
-            ran.append("rest of the block")
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with compiled.deferred_interrupt():
+                signal.raise_signal(signal.SIGINT)  # to this thread, so the handler runs before the next line
+                time.sleep(0.01)  # the handler has run and only taken note
+                ran.append("rest of the block")
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert ran == ["rest of the block"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_keygen_needs_parents_for_a_missing_folder(tmp_path, capsys):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import queue
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -29,7 +30,14 @@ def start_mavproxy(tmp_path: Path, *args: str) -> subprocess.Popen:
 def start_fly(out: Path, *args: str, stderr: int = subprocess.DEVNULL) -> subprocess.Popen:
     """`aerosurv fly quickstart --policy random --quiet --out OUT ARGS...` in its own process."""
     return subprocess.Popen([sys.executable, "-m", "aerosurv_fdm.cli", "fly", "quickstart", "--policy", "random",
-                             "--quiet", "--out", str(out), *args], stdout=subprocess.DEVNULL, stderr=stderr, text=True)
+                             "--quiet", "--out", str(out), *args], stdout=subprocess.DEVNULL, stderr=stderr, text=True,
+                            preexec_fn=_ctrl_c_as_usual)
+
+
+def _ctrl_c_as_usual() -> None:
+    """Ctrl-C reaches the child as it does from a terminal: a shell's background job (CI started with `&`)
+    would otherwise hand it SIGINT ignored, and a test that interrupts the flight would wait forever."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 class Console:
