@@ -22,11 +22,11 @@ from aerosurv_fdm.flightfiles.files import FlightFiles
 from aerosurv_fdm.recorders import DecisionTrack, FlightLog, FlightRecorder, write_csv
 
 if TYPE_CHECKING:
-    from aerosurv_fdm.evaluate import Trajectory
     from aerosurv_fdm.flightfiles.record import EpisodeRecord
     from aerosurv_fdm.mavlink.session import FlyOptions
     from aerosurv_fdm.mission import Mission
     from aerosurv_fdm.policies import Policy
+    from aerosurv_fdm.results import Trajectory
 
 BACKEND_NAMES = {"jsbsim": "JSBSim", "kinematic": "kinematic"}
 
@@ -93,7 +93,8 @@ def fly_direct(mission: Mission, policy: Policy, policy_name: str, backend: str,
                on_episode: Callable[[FlownEpisode], None] | None = None) -> tuple[list[FlownEpisode], Any]:
     """Fly `episodes` seeded episodes on `backend` with their logs in `out`; (episodes, the runner)."""
     from aerosurv_fdm import parallel
-    from aerosurv_fdm.evaluate import EvalTask, evaluate, outcome_name, stream
+    from aerosurv_fdm.evaluate import EvalTask, evaluate, stream
+    from aerosurv_fdm.results import outcome_name
     from aerosurv_fdm.sentinel import Sentinel
     from aerosurv_fdm.world.episodes import draw_episodes, rng
     from aerosurv_fdm.world.kinematic import KinematicWorld
@@ -182,8 +183,9 @@ def fly_mavlink(mission: Mission, policy: Policy, policy_name: str, opts: FlyOpt
                 on_episode: Callable[[int, int, int], None] | None = None,
                 notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """`fly` through the MAVLink fleet; the session's summary with the files written per episode."""
-    from aerosurv_fdm.evaluate import evaluate, outcome_name
+    from aerosurv_fdm.evaluate import evaluate
     from aerosurv_fdm.mavlink.session import fly
+    from aerosurv_fdm.results import outcome_name
     from aerosurv_fdm.sentinel import Sentinel
     from aerosurv_fdm.world.episodes import draw_episodes, rng
     from aerosurv_fdm.world.kinematic import KinematicWorld

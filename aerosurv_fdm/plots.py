@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from aerosurv_fdm.evaluate import Trajectory, outcome_name  # noqa: E402
+from aerosurv_fdm.results import Trajectory, outcome_name  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
 
 if TYPE_CHECKING:

@@ -38,9 +38,10 @@ import numpy as np
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import parallel
-from aerosurv_fdm.evaluate import EPISODE_S, EvalResult, EvalTask, stream
+from aerosurv_fdm.evaluate import EPISODE_S, EvalTask, stream
 from aerosurv_fdm.evaluate import run as run_evaluation
 from aerosurv_fdm.policies.resolve import make_policy
+from aerosurv_fdm.results import Evaluation
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 
 CORES = (1, 2, 16, 64)
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
             parts.append(part)
             first = first or time.perf_counter() - t0
         wall = time.perf_counter() - t0
-        spread = EvalResult.concat(parts, wall)
+        spread = Evaluation.concat(parts, wall)
         placement, runner.placement = runner.placement, parallel.Placement()
         o_pipelined, o_alone = overhead_per_task(runner, task, args.overhead_tasks)
     total = time.perf_counter() - started

@@ -31,22 +31,23 @@ from reachability import share  # noqa: E402  (tools/reachability.py beside this
 
 from aerosurv_fdm import mission as mission_mod  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
-from aerosurv_fdm.evaluate import EvalResult, evaluate  # noqa: E402
+from aerosurv_fdm.evaluate import evaluate  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies import Policy  # noqa: E402
 from aerosurv_fdm.policies.resolve import make_policy  # noqa: E402
+from aerosurv_fdm.results import Evaluation  # noqa: E402
 from aerosurv_fdm.sentinel import Sentinel  # noqa: E402
 from aerosurv_fdm.world.backends import make_world  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
 from aerosurv_fdm.world.episodes import draw_episodes, rng  # noqa: E402
 
 
-def run(mission: Mission, policy: Policy, episodes: int, seed: int, record: int = 0) -> EvalResult:
+def run(mission: Mission, policy: Policy, episodes: int, seed: int, record: int = 0) -> Evaluation:
     return evaluate(partial(make_world, mission), policy, Sentinel.for_mission(mission),
                     draw_episodes(rng(seed, "episodes"), episodes), seed, record=record)
 
 
-def rate(result: EvalResult) -> float:
+def rate(result: Evaluation) -> float:
     return round(100.0 * result.rates()["success_rate"], 2)
 
 

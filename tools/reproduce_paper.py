@@ -27,9 +27,10 @@ from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import sweep
 from aerosurv_fdm.commands.workers import add_worker_options, workers_of
 from aerosurv_fdm.errors import run_tool
-from aerosurv_fdm.evaluate import Trajectory, evaluate
+from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.learn.policy import load_policy
 from aerosurv_fdm.learn.run_folder import with_seed
+from aerosurv_fdm.results import Trajectory
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng

@@ -19,7 +19,6 @@ from aerosurv_fdm.api.flight import (
     fly_logged,
     fly_mavlink_logged,
     fly_options,
-    outcome_name,
     read_tlog,
     replay_episodes,
     replay_record,
@@ -55,6 +54,7 @@ from aerosurv_fdm.api.training import (
 )
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.parallel import ClusterError, Workers
+from aerosurv_fdm.results import outcome_name
 from aerosurv_fdm.world.backends import BACKENDS  # the names only: no world is imported before one is made
 
 if TYPE_CHECKING:  # named in the commands' annotations

@@ -154,13 +154,6 @@ def stream_tlog(path: str | Path, url: str, speed: float = 1.0) -> int:
     return stream(Path(path), url, speed)
 
 
-def outcome_name(code: int) -> str:
-    """'success', 'reached', 'escaped', 'timeout', 'running' or 'flight_error' of an outcome code."""
-    from aerosurv_fdm.evaluate import outcome_name as name
-
-    return name(code)
-
-
 def _name(policy: Policy | str | Path) -> str:
     return str(policy) if isinstance(policy, (str, Path)) else type(policy).__name__
 
