@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from aerosurv_fdm import seeds
+from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig, WeatherConfig
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param, with_sections
 from aerosurv_fdm.learn.mappo_config import MappoConfig
@@ -31,6 +32,8 @@ DEFAULT_MISSION = MISSIONS_DIR / "quickstart.yaml"
 REPLACED = {  # fields of earlier missions -> what to write instead (a one-line fix, not "unknown key")
     "jsbsim.detection_rule": "'detection.rule' (along_flight -> simultaneous, decision_points -> paper), which now "
     "applies to both backends",
+    "jsbsim.wind_speed_ms": "'weather.wind_speed_ms', which now applies to both worlds",
+    "jsbsim.wind_from_deg": "'weather.wind_from_deg', which now applies to both worlds",
 }
 
 
@@ -165,6 +168,10 @@ class Mission:
     learner: LearnerConfig
     training: TrainingConfig
     mappo: MappoConfig
+    weather: WeatherConfig
+    sensing: SensingConfig
+    comms: CommsConfig
+    attrition: AttritionConfig
     jsbsim: JsbsimConfig
     mavlink: MavlinkConfig
 

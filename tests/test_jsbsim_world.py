@@ -118,7 +118,7 @@ def test_advance_and_set_course_fly_a_commanded_true_course() -> None:
 
 def test_wind_is_flown_as_a_ground_track() -> None:
     """In a 15 m/s crosswind the searcher still goes where the plane model says (track hold, crab)."""
-    calm, windy = load(), load("jsbsim.wind_speed_ms=15", "jsbsim.wind_from_deg=0")
+    calm, windy = load(), load("weather.wind_speed_ms=15", "weather.wind_from_deg=0")
     ends = []
     for m in (calm, windy):
         w = JsbsimWorld(m)

@@ -147,6 +147,7 @@ class Pilot:
             t=np.zeros(1, dtype=np.int64),
             outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
             radius_km=0.0,
+            searcher_alive=np.ones((1, n), dtype=np.bool_),
         )
 
     # --- output ---------------------------------------------------------------------------------

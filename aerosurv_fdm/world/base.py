@@ -78,6 +78,7 @@ class Truth:
     t: np.ndarray  # (B,) decision steps taken
     outcome: np.ndarray  # (B,) int8 Outcome codes
     radius_km: float  # area radius of this world
+    searcher_alive: np.ndarray  # (B, n) bool: False once a searcher is lost (attrition.rate_per_h)
 
     @property
     def running(self) -> np.ndarray:

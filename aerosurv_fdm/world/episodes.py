@@ -100,4 +100,5 @@ def initial_truth(episodes: Episodes, start_xy: np.ndarray, start_heading: np.nd
         t=np.zeros(b, dtype=np.int64),
         outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
         radius_km=radius_km,
+        searcher_alive=np.ones((b, len(start_heading)), dtype=np.bool_),
     )

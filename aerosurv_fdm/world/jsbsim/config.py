@@ -23,6 +23,3 @@ class JsbsimConfig:
                                 "detection rule reads)")
     ref_lat_deg: float = param(45.0, lo=-80.0, hi=80.0, doc="geodetic latitude of the area centre")
     ref_lon_deg: float = param(10.0, lo=-180.0, hi=180.0, doc="longitude of the area centre")
-    wind_speed_ms: float = param(0.0, lo=0.0, hi=30.0,
-                                 doc="steady wind speed (set before the trim, never stepped)")
-    wind_from_deg: float = param(0.0, lo=0.0, hi=360.0, doc="direction the wind blows from (true)")

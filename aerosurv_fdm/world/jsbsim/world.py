@@ -87,10 +87,11 @@ class JsbsimWorld:
         self.ap_every = _ratio(cfg.rate_hz, cfg.autopilot_hz, "rate_hz / autopilot_hz")
         self.ap_per_sample = _ratio(cfg.autopilot_hz, cfg.detection_hz, "autopilot_hz / detection_hz")
         self.tas_ms = mission.searchers.speed_kmh / 3.6
-        wind_to = math.radians(cfg.wind_from_deg) + math.pi
-        self.wind_ne = (cfg.wind_speed_ms * math.cos(wind_to), cfg.wind_speed_ms * math.sin(wind_to))
+        weather = mission.weather
+        wind_to = math.radians(weather.wind_from_deg) + math.pi
+        self.wind_ne = (weather.wind_speed_ms * math.cos(wind_to), weather.wind_speed_ms * math.sin(wind_to))
         self.steer_every = max(1, round(STEER_S / self.sample_s))
-        self.wind_ramp_s = WIND_RAMP_S if cfg.wind_speed_ms > 0.0 else 0.0
+        self.wind_ramp_s = WIND_RAMP_S if weather.wind_speed_ms > 0.0 else 0.0
         self.truth: Truth | None = None
         self.on_sample: Callable[[JsbsimWorld], None] | None = None  # called after every sample (logging)
 
