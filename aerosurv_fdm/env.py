@@ -122,7 +122,7 @@ class SurveillanceEnv(ParallelEnv):
         self._timeout_is_failure = self._params.fail_timeout
         self.world: World | None = None
         self._draws: np.random.Generator | None = None
-        self._drawn = 0
+        self._drawn, self._root = 0, 0
         self._history: list[tuple[np.ndarray, np.ndarray]] = []
 
     def observation_space(self, agent: str) -> spaces.Box:
@@ -135,11 +135,14 @@ class SurveillanceEnv(ParallelEnv):
               ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
         """Start the next episode (of the stream of `seed`, when given; else of this env's own stream)."""
         if seed is not None:
-            self._draws, self._drawn = rng(seed, "episodes"), 0
+            self._draws, self._drawn, self._root = rng(seed, "episodes"), 0, seed
         elif self._draws is None:
-            self._draws, self._drawn = rng(seeds.env_copy(self.mission.seed, self.copy), "episodes", self._branch), 0
+            root = seeds.env_copy(self.mission.seed, self.copy)
+            self._draws, self._drawn, self._root = rng(root, "episodes", self._branch), 0, root
+            if self._branch:  # copies of one root seed must not share their operating-condition draws either
+                self._root = int(np.random.SeedSequence(root, spawn_key=self._branch).generate_state(1, np.uint64)[0])
         drawn = draw_episodes(self._draws, 1)
-        episode = Episodes(drawn.entry_angle, drawn.dest_angle, np.array([self._drawn], dtype=np.int64))
+        episode = Episodes(drawn.entry_angle, drawn.dest_angle, np.array([self._drawn], dtype=np.int64), self._root)
         self._drawn += 1
         if self.world is None:
             self.world = make_world(self.mission, self.backend)

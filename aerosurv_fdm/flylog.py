@@ -99,7 +99,7 @@ def fly_direct(mission: Mission, policy: Policy, policy_name: str, backend: str,
     from aerosurv_fdm.world.episodes import draw_episodes, rng
     from aerosurv_fdm.world.kinematic import KinematicWorld
 
-    draws = draw_episodes(rng(seed, "episodes"), episodes)
+    draws = draw_episodes(rng(seed, "episodes"), episodes, seed)
     track = DecisionTrack()
     kinematic = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), draws, seed,
                          record=episodes, on_step=track if backend == "kinematic" else None)
@@ -190,7 +190,7 @@ def fly_mavlink(mission: Mission, policy: Policy, policy_name: str, opts: FlyOpt
     from aerosurv_fdm.world.episodes import draw_episodes, rng
     from aerosurv_fdm.world.kinematic import KinematicWorld
 
-    draws = draw_episodes(rng(seed, "episodes"), episodes)
+    draws = draw_episodes(rng(seed, "episodes"), episodes, seed)
     recorder = FlightRecorder(backend)
     written: list[list[str]] = []
     flown = "JSBSim" if backend == "jsbsim" else f"kinematic, {opts.guidance} guidance"

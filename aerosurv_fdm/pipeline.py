@@ -90,7 +90,7 @@ def run_pipeline(mission: Mission, run_dir: Path | None = None, *, episodes: int
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(mission)
     trained = (learner or train)(mission, run_dir, episodes, progress)
     eval_seed = seeds.held_out(mission.seed)
-    episode_set = draw_episodes(rng(eval_seed, "episodes"), eval_episodes)
+    episode_set = draw_episodes(rng(eval_seed, "episodes"), eval_episodes, eval_seed)
     policies: dict[str, Policy] = {"trained": trained.policy, **{n: cls(mission) for n, cls in BASELINES.items()}}
     workers = workers or parallel.Workers(1)
 

@@ -166,7 +166,7 @@ def train_and_evaluate(run: Run, progress: parallel.Ticker | None = None) -> dic
               "curve": [[int(r["episode_end"]), r["success_rate"]] for r in rows], "evaluation": None}
     if run.eval_episodes:
         task = evaluate.EvalTask(run.mission, "kinematic", trained.policy,
-                                 draw_episodes(rng(eval_seed, "episodes"), run.eval_episodes), eval_seed)
+                                 draw_episodes(rng(eval_seed, "episodes"), run.eval_episodes, eval_seed), eval_seed)
         with deferred_interrupt():  # Ctrl-C after the evaluation (seconds), never inside a compiled kernel
             result, _ = evaluate.run(task, parallel.Workers(1))  # in the run's own worker: runs are the Ray tasks
         record["evaluation"] = {o: result.rates()[f"{o}_rate"] for o in OUTCOMES} | {"seed": eval_seed}

@@ -90,7 +90,7 @@ def main() -> int:
 def _states(sentinel: Sentinel, f: Frame, e: int) -> np.ndarray:
     truth = Truth(f["s"][e:e + 1], f["h"][e:e + 1], f["u"][e:e + 1], f["uh"][e:e + 1], f["dest"][e:e + 1],
                   f["entry"][e:e + 1], f["t"][e:e + 1], np.zeros(1, np.int8), 300.0,
-                  np.ones((1, f["s"].shape[1]), np.bool_))
+                  np.ones((1, f["s"].shape[1]), np.bool_), np.zeros(1, np.int64), 0)
     return sentinel.observe(truth)
 
 

@@ -81,6 +81,6 @@ def _run(mission: Mission, policy: Policy | str | Path, backend: str, episodes: 
 
     if isinstance(policy, (str, Path)):
         policy = make_policy(policy, mission, greedy=greedy)
-    task = evaluate.EvalTask(mission, backend, policy, draw_episodes(rng(seed, "episodes"), episodes), seed,
+    task = evaluate.EvalTask(mission, backend, policy, draw_episodes(rng(seed, "episodes"), episodes, seed), seed,
                              record=record, recorder=recorder)
     return evaluate.run(task, workers, chunk, progress)

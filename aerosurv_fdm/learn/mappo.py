@@ -313,8 +313,7 @@ class MappoTrainer:
             if (chunk.radius_km, speed) not in worlds:
                 staged = dataclasses.replace(self.mission, ufv=dataclasses.replace(self.mission.ufv, speed_kmh=speed))
                 worlds[chunk.radius_km, speed] = KinematicWorld(staged, chunk.radius_km)
-            drawn = draw_episodes(gen_ep, chunk.stop - chunk.start)
-            episodes = Episodes(drawn.entry_angle, drawn.dest_angle, np.arange(chunk.start, chunk.stop))
+            episodes = draw_episodes(gen_ep, chunk.stop - chunk.start, self.mission.seed, chunk.start)
             frac = chunk.start / total
             lr = cfg.lr + (cfg.lr_final - cfg.lr) * frac
             entropy_coef = cfg.entropy_start + (cfg.entropy_final - cfg.entropy_start) * frac

@@ -118,7 +118,7 @@ class Trainer:
                 worlds[chunk.radius_km] = KinematicWorld(m, chunk.radius_km)
             world = worlds[chunk.radius_km]
             n = chunk.stop - chunk.start
-            truth = world.reset(draw_episodes(gen_ep, n))
+            truth = world.reset(draw_episodes(gen_ep, n, m.seed, chunk.start))
             uniforms = gen_pol.random((n, rules.step_limit(world.params), m.searchers.count))
             draws = Draws(temps=temperatures(lr, chunk.start, n, total), uniforms=uniforms)
             scene = Scene(world.deltas, world.params, m.state.distance_scale_km, m.reward.r, world.params.diameter)

@@ -148,6 +148,8 @@ class Pilot:
             outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
             radius_km=0.0,
             searcher_alive=np.ones((1, n), dtype=np.bool_),
+            episode_index=np.zeros(1, dtype=np.int64),
+            seed=0,
         )
 
     # --- output ---------------------------------------------------------------------------------

@@ -119,7 +119,7 @@ def fly(
                 fleet.peers.append(pilot.poll)
         sentinel = Sentinel.for_mission(mission)
         deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
-        draws = draw_episodes(rng(seed, "episodes"), episodes)
+        draws = draw_episodes(rng(seed, "episodes"), episodes, seed)
 
         def act() -> np.ndarray:
             tr = flight.truth

@@ -53,6 +53,7 @@ class Episodes:
     entry_angle: np.ndarray
     dest_angle: np.ndarray
     index: np.ndarray | None = None
+    seed: int = 0  # the run's root seed: with `index`, it keys each episode's operating-condition draws
 
     def __post_init__(self) -> None:
         if self.index is None:
@@ -62,7 +63,7 @@ class Episodes:
         return len(self.entry_angle)
 
     def take(self, index: np.ndarray | slice) -> Episodes:
-        return Episodes(self.entry_angle[index], self.dest_angle[index], self.index[index])
+        return Episodes(self.entry_angle[index], self.dest_angle[index], self.index[index], self.seed)
 
 
 @dataclass
@@ -79,6 +80,8 @@ class Truth:
     outcome: np.ndarray  # (B,) int8 Outcome codes
     radius_km: float  # area radius of this world
     searcher_alive: np.ndarray  # (B, n) bool: False once a searcher is lost (attrition.rate_per_h)
+    episode_index: np.ndarray  # (B,) int64 each episode's number in its run (Episodes.index)
+    seed: int  # the run's root seed (Episodes.seed): with episode_index it keys the sensing draws
 
     @property
     def running(self) -> np.ndarray:

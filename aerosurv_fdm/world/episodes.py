@@ -17,7 +17,9 @@ from aerosurv_fdm.world.base import Episodes, Outcome, Truth
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
 
-STREAMS = ("episodes", "policy")  # a stream's index is part of its seed: append, never reorder
+# a stream's index is part of its seed: append, never reorder. The operating conditions (conditions.py) draw
+# from "weather" .. "turbulence", each through `counter_uniform`, so a degradation never shifts another's numbers
+STREAMS = ("episodes", "policy", "weather", "radar", "detection", "comms", "attrition", "turbulence")
 
 
 def rng(seed: int, stream: str, branch: tuple[int, ...] = ()) -> np.random.Generator:
@@ -39,14 +41,27 @@ def _mix(z: np.uint64) -> np.uint64:
     return z ^ (z >> np.uint64(31))
 
 
+def stream_key(stream: str) -> np.uint64:
+    """The key `counter_uniform` takes for a named stream (its index in STREAMS, plus one)."""
+    return np.uint64(STREAMS.index(stream) + 1)
+
+
+@numba.njit(cache=True)
+def counter_uniform(seed: np.uint64, stream: np.uint64, index: int, t: int, i: int) -> float:
+    """The uniform in [0, 1) of (root seed, stream, episode index, step, item): a hash, not a generator, so
+    the same number comes out however episodes are batched, ordered or spread over workers, in Python and
+    inside compiled kernels alike."""
+    key = _mix(_mix(seed) + _GOLDEN * stream)
+    episode = _mix(key + _GOLDEN * np.uint64(index))
+    step = _mix(episode + _GOLDEN * np.uint64(t))
+    return np.float64(_mix(step + _GOLDEN * np.uint64(i)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
 @numba.njit(cache=True)
 def _uniforms(seed: np.uint64, stream: np.uint64, index: np.ndarray, t: np.ndarray, out: np.ndarray) -> None:
-    key = _mix(_mix(seed) + _GOLDEN * stream)
     for b in range(out.shape[0]):
-        episode = _mix(key + _GOLDEN * np.uint64(index[b]))
-        step = _mix(episode + _GOLDEN * np.uint64(t[b]))
         for i in range(out.shape[1]):
-            out[b, i] = np.float64(_mix(step + _GOLDEN * np.uint64(i)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+            out[b, i] = counter_uniform(seed, stream, index[b], t[b], i)
 
 
 def decision_uniforms(seed: int, index: np.ndarray, t: np.ndarray, n: int) -> np.ndarray:
@@ -57,15 +72,20 @@ def decision_uniforms(seed: int, index: np.ndarray, t: np.ndarray, n: int) -> np
     stochastic policy plays the same episode the same way on any backend and any worker count.
     """
     out = np.empty((len(index), n))
-    _uniforms(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), np.uint64(STREAMS.index("policy") + 1),
+    _uniforms(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), stream_key("policy"),
               np.ascontiguousarray(index, dtype=np.int64), np.ascontiguousarray(t, dtype=np.int64), out)
     return out
 
 
-def draw_episodes(gen: np.random.Generator, n: int) -> Episodes:
-    """UFV entry and destination: two independent uniform rim angles per episode."""
+def draw_episodes(gen: np.random.Generator, n: int, seed: int = 0, first: int = 0) -> Episodes:
+    """UFV entry and destination: two independent uniform rim angles per episode, numbered first, first + 1, ...
+
+    `seed` is the run's root seed: the operating conditions of each episode are drawn from it and the
+    episode's number (`counter_uniform`), so give every run its own.
+    """
     angles = gen.uniform(0.0, 2.0 * np.pi, size=(n, 2))
-    return Episodes(entry_angle=angles[:, 0].copy(), dest_angle=angles[:, 1].copy())
+    return Episodes(entry_angle=angles[:, 0].copy(), dest_angle=angles[:, 1].copy(),
+                    index=np.arange(first, first + n, dtype=np.int64), seed=seed)
 
 
 def searcher_start(mission: Mission) -> tuple[np.ndarray, np.ndarray]:
@@ -101,4 +121,6 @@ def initial_truth(episodes: Episodes, start_xy: np.ndarray, start_heading: np.nd
         outcome=np.full(b, Outcome.RUNNING, dtype=np.int8),
         radius_km=radius_km,
         searcher_alive=np.ones((b, len(start_heading)), dtype=np.bool_),
+        episode_index=episodes.index.copy(),
+        seed=episodes.seed,
     )
