@@ -10,7 +10,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 LINK = re.compile(r"\]\(([^)#\s]+)(?:#([^)]*))?\)")
 MENTION = re.compile(r"(?<![\w/.-])((?:[\w.-]+/)*[\w.-]+\.md)\b")
-OUTPUTS = {"table.md"}  # written by tools/reproduce_paper.py into its --out folder, not a document
+OUTPUTS = {"table.md", "report.md"}  # written into --out folders (tools/reproduce_paper.py, aerosurv bench)
 
 
 def _tracked(*patterns: str) -> list[Path]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from aerosurv_fdm.api.bench import bench_suites, bench_table, leaderboard, plan_bench, run_bench
 from aerosurv_fdm.api.evaluation import draw_evaluation, evaluate_policy, fly, write_per_episode
 from aerosurv_fdm.api.flight import (
     check_path,
@@ -69,4 +70,5 @@ __all__ = [
     "mission_presets", "mission_yaml", "outcome_name", "plan_sweep", "read_tlog", "replay_episodes",
     "replay_record", "run_pilot", "run_pipeline", "run_sweep", "stream_tlog", "train", "training_devices",
     "with_seed", "write_acmi", "write_html", "write_kml", "write_per_episode", "write_plan", "write_sweep_report",
+    "bench_suites", "bench_table", "leaderboard", "plan_bench", "run_bench",
 ]
