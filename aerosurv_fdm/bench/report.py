@@ -151,5 +151,6 @@ def readme_block(bench: dict[str, Any]) -> str:
         f"Success (UFV detected), % of {len(seeds) * n:,} unseen episodes per cell (seeds "
         f"{', '.join(map(str, seeds))} x {n:,}, the same for every policy), 95 % Wilson interval; bold: the "
         "scenario's clear winner.", "", success_table(bench), "",
-        f"Command: `{command(bench)} --out docs/results` then `python tools/leaderboard.py` "
-        "(every rate per seed: [docs/results/report.md](docs/results/report.md))."])
+        f"Command: `.venv/bin/python tools/leaderboard.py --suite {bench['suite']} --policies "
+        f"{','.join(bench['policies'])} --seeds {','.join(map(str, seeds))} --episodes {n}` "
+        f"({bench['backend']} world; every rate per seed: [docs/results/report.md](docs/results/report.md))."])
