@@ -124,7 +124,7 @@ def run(cells: list[Cell], out: Path, workers: parallel.Workers, progress: paral
             tally.reused += 1
         else:
             todo.append(i)
-    done = sum(c.episodes for i, c in enumerate(cells) if i in rows)
+    done = sum(c.episodes for i, c in enumerate(cells) if i in rows and c.policy is not None)  # read back
     shifted = parallel._Shifted(progress, done) if progress and done else progress
     for i, (row, wall_s) in zip(todo, _compute([cells[i] for i in todo], workers, shifted)):
         cells_mod.write(cells[i], out, row, wall_s)
