@@ -1,5 +1,6 @@
-# A JSBSim subset: flight-cond2 (the mission trained to be flown) on 50 episodes per cell; four policies
-# x 3 seeds take about 12 minutes on 2 cores with --workers 2 (about 1 s per JSBSim episode).
+# A JSBSim subset: flight-cond2 (the mission trained to be flown) on 50 episodes per cell. A JSBSim episode
+# costs 1-2 s of CPU (docs/bench.md), so four policies x 3 seeds (600 episodes) take about 14 CPU-minutes:
+# well inside 30 minutes on 2 cores.
 description: flight-cond2 flown in JSBSim
 backend: jsbsim
 episodes: 50
