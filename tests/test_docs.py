@@ -41,7 +41,7 @@ def test_readme_is_short_and_points_at_every_document():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert len(readme.splitlines()) <= 250
     linked = {target for target, _ in LINK.findall(readme)}
-    assert {f"docs/{p.name}" for p in _tracked("docs/*.md")} <= linked
+    assert {f"docs/{p.name}" for p in _tracked("docs/*.md") if p.parent == ROOT / "docs"} <= linked  # not outputs
 
 
 def test_quick_start_is_two_commands_and_its_test_command_is_what_ci_runs():
