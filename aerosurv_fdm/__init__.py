@@ -26,6 +26,8 @@ _HOMES = {
     "write_kml": "aerosurv_fdm.api",
     "write_html": "aerosurv_fdm.api",
     "write_plan": "aerosurv_fdm.api",
+    "plan_bench": "aerosurv_fdm.api",
+    "run_bench": "aerosurv_fdm.api",
     "run_pipeline": "aerosurv_fdm.pipeline",
     "parallel_env": "aerosurv_fdm.env",
     "Mission": "aerosurv_fdm.mission",
