@@ -14,8 +14,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from aerosurv_fdm import seeds as seeds_mod
 from aerosurv_fdm.results import RATED, Evaluation
 from aerosurv_fdm.storage import atomic_write_text
@@ -106,7 +104,3 @@ def pooled(rows: list[dict[str, Any]]) -> tuple[int, int]:
     rows = [r for r in rows if r["applicable"]]
     return sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows)
 
-
-def mean_or_none(values: list[float | None]) -> float | None:
-    kept = [v for v in values if v is not None]
-    return float(np.mean(kept)) if kept else None
