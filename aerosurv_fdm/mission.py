@@ -147,6 +147,8 @@ class TrainingConfig:
     episodes: int = param(20000, lo=1, doc="episodes in total (when no curriculum is given)")
     block: int = param(1000, lo=1, doc="episodes per metrics block and checkpoint")
     curriculum: tuple[StageConfig, ...] = param([], doc="transfer-learning stages; empty = one stage")
+    scenarios: tuple[str, ...] = param([], doc="MAPPO only: train across these presets of missions/scenarios/ "
+                                       "('calm' = no degradation), episode k in scenario k mod their count")
 
 
 @dataclass(frozen=True)
@@ -362,6 +364,12 @@ def _check_consistency(m: Mission, loc: _Located) -> None:
                         "separate searcher move (use detection.rule: paper with it)")
     if m.learner.schedule != "constant" and m.learner.temperature_final <= 0:
         raise loc.error("learner.temperature_final", f"must be > 0 for the {m.learner.schedule} schedule")
+    if m.training.scenarios:
+        from aerosurv_fdm import scenarios  # it loads scenario missions with this module: imported when used
+
+        problem = scenarios.problem(m)
+        if problem is not None:
+            raise loc.error(*problem)
 
 
 def _set_override(raw: dict[str, Any], assignment: str, loc: _Located) -> None:
@@ -382,9 +390,15 @@ def _set_override(raw: dict[str, Any], assignment: str, loc: _Located) -> None:
     loc.overrides.add(key)
 
 
+def preset_names() -> list[str]:
+    """The shipped presets by the names `load` takes: 'paper-cond2', and 'scenarios/windy' for those in
+    missions/scenarios/."""
+    return sorted(p.relative_to(MISSIONS_DIR).with_suffix("").as_posix() for pattern in ("*.yaml", "scenarios/*.yaml")
+                  for p in MISSIONS_DIR.glob(pattern))
+
 
 def resolve_path(name: str | Path | None) -> Path:
-    """A mission path, or a bare preset name looked up in missions/ ('paper-cond2')."""
+    """A mission path, or a preset name looked up in missions/ ('paper-cond2', 'scenarios/windy')."""
     if name is None:
         return DEFAULT_MISSION
     path = Path(name)
@@ -410,7 +424,7 @@ def load(name: str | Path | None = None, overrides: tuple[str, ...] = ()) -> Mis
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        known = ", ".join(sorted(p.stem for p in MISSIONS_DIR.glob("*.yaml")))
+        known = ", ".join(preset_names())
         raise MissionError(f"{path}: no such mission file (presets: {known})") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise MissionError(f"{path}: cannot read: {exc}") from None

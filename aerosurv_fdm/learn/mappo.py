@@ -29,6 +29,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from aerosurv_fdm import scenarios
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn import curriculum, mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
@@ -192,6 +193,19 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
                  truth.outcome.copy(), truth.t.copy())
 
 
+def mixed_rollout(worlds: list[KinematicWorld], missions: list[Mission], episodes: Episodes, nets: Nets, seed: int,
+                  device: torch.device) -> tuple[Batch, np.ndarray]:
+    """One rollout across the scenario sub-worlds (episode k in sub-world k mod S): the joined batch, in
+    sub-world order, and each of its episodes' scenario number. One sub-world is `rollout` itself."""
+    if len(worlds) == 1:
+        return rollout(worlds[0], episodes, nets, missions[0], seed, device), np.zeros(len(episodes), np.int64)
+    parts = [(k, rollout(worlds[k], episodes.take(pos), nets, missions[k], seed, device))
+             for k, pos in enumerate(scenarios.split(episodes.index, len(worlds))) if len(pos)]
+    joined = [torch.cat(f) if isinstance(f[0], torch.Tensor) else np.concatenate(f)
+              for f in zip(*([getattr(b, f.name) for f in dataclasses.fields(b)] for _, b in parts))]
+    return Batch(*joined), np.concatenate([np.full(len(b.outcomes), k) for k, b in parts])
+
+
 def update(nets: Nets, optimiser: torch.optim.Optimizer, batch: Batch, mission: Mission, entropy_coef: float,
            gen: np.random.Generator) -> dict[str, float]:
     """`epochs` passes of clipped PPO over the batch in seeded random minibatches; mean statistics."""
@@ -245,6 +259,7 @@ class MappoTrainer:
         self.threads = threads or 1  # one torch thread: docs/mappo.md (speed) has the measurement behind it
         torch.set_num_threads(self.threads)
         cfg = mission.mappo
+        self.subs = scenarios.sub_missions(mission)  # (name, mission) per scenario of the mixture; one if none
         self.nets = Nets(len(mission.actions.deltas_deg), cfg.hidden, cfg.embed, mission.seed).to(self.device)
         self.optimiser = torch.optim.Adam(self.nets.parameters(), lr=cfg.lr, eps=1e-5)
 
@@ -259,7 +274,8 @@ class MappoTrainer:
     def _meta(self, done: int, total: int, gen_ep: np.random.Generator, gen_mb: np.random.Generator,
               rows: list[dict[str, Any]]) -> dict[str, Any]:
         cfg = self.mission.mappo
-        return {"mission_hash": mappo_checkpoint.mission_hash(self.mission), "seed": self.mission.seed,
+        mixture = {"scenarios": scenarios.record(self.subs)} if self.mission.training.scenarios else {}
+        return {**mixture, "mission_hash": mappo_checkpoint.mission_hash(self.mission), "seed": self.mission.seed,
                 "interface": mappo_checkpoint.interface(self.mission),
                 "architecture": {"n_actions": len(self.mission.actions.deltas_deg), "hidden": cfg.hidden,
                                  "embed": cfg.embed},
@@ -272,6 +288,9 @@ class MappoTrainer:
         if meta.get("mission_hash") != mappo_checkpoint.mission_hash(self.mission):
             raise CheckpointError(f"{ckpt}: trained on another mission (physics, state or mappo section differ)")
         self.folder.check_seed(meta)
+        if meta.get("scenarios", {}) != scenarios.record(self.subs):
+            raise CheckpointError(f"{ckpt}: trained under other scenario conditions (a preset of "
+                                  "training.scenarios changed since the run began)")
         try:
             self.nets.load_state_dict(tensors["nets"])
             self.optimiser.load_state_dict(tensors["optimiser"])
@@ -305,14 +324,16 @@ class MappoTrainer:
     def _train(self, plan: tuple, done: int, total: int, rows: list[dict[str, Any]], gen_ep: np.random.Generator,
                gen_mb: np.random.Generator) -> tuple[int, int]:
         cfg = self.mission.mappo
-        worlds: dict[tuple[float, float], KinematicWorld] = {}
+        worlds: dict[tuple[float, float], list[KinematicWorld]] = {}
+        names, missions = [name for name, _ in self.subs], [sub for _, sub in self.subs]
         trained = steps = 0
         for chunk in curriculum.chunks(plan, cfg.envs, done):
             t0 = time.perf_counter()
             speed = plan[chunk.stage].ufv_speed_kmh or self.mission.ufv.speed_kmh
             if (chunk.radius_km, speed) not in worlds:
-                staged = dataclasses.replace(self.mission, ufv=dataclasses.replace(self.mission.ufv, speed_kmh=speed))
-                worlds[chunk.radius_km, speed] = KinematicWorld(staged, chunk.radius_km)
+                worlds[chunk.radius_km, speed] = [
+                    KinematicWorld(dataclasses.replace(m, ufv=dataclasses.replace(m.ufv, speed_kmh=speed)),
+                                   chunk.radius_km) for m in missions]
             episodes = draw_episodes(gen_ep, chunk.stop - chunk.start, self.mission.seed, chunk.start)
             frac = chunk.start / total
             lr = cfg.lr + (cfg.lr_final - cfg.lr) * frac
@@ -320,10 +341,12 @@ class MappoTrainer:
             for group in self.optimiser.param_groups:
                 group["lr"] = lr
             with self.folder.block():  # a Ctrl-C ends the run after this iteration's checkpoint, never inside numba
-                batch = rollout(worlds[chunk.radius_km, speed], episodes, self.nets, self.mission, self.mission.seed,
-                                self.device)
+                batch, which = mixed_rollout(worlds[chunk.radius_km, speed], missions, episodes, self.nets,
+                                             self.mission.seed, self.device)
                 stats = update(self.nets, self.optimiser, batch, self.mission, entropy_coef, gen_mb)
                 rates = {f"{o.name.lower()}_rate": float(np.mean(batch.outcomes == o)) for o in OUTCOMES}
+                rates.update({f"success_rate_{name}": float(np.mean(batch.outcomes[which == k] == OUTCOMES[0]))
+                              if np.any(which == k) else float("nan") for k, name in enumerate(names) if name})
                 rows.append({"block": len(rows) + 1, "episode_end": chunk.stop, "stage": chunk.stage + 1,
                              "radius_km": chunk.radius_km, "ufv_speed_kmh": speed, "episodes": len(batch.outcomes),
                              **rates,

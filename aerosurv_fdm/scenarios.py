@@ -1,0 +1,100 @@
+"""Scenario mixtures: the sub-missions a MAPPO team trains across (`training.scenarios`).
+
+Why: an all-weather team must meet every operating condition in every batch, not one after another
+(it would forget the first). A scenario contributes only its operating-condition sections (weather,
+sensing, comms, attrition); everything else is the base mission's. A scenario file whose physics
+differ from the base is refused: the team would learn a world it is never evaluated in. Episode k
+of a run flies in scenario k mod S (S scenarios, in the listed order), a pure function of the
+episode's number, so every batch mixes them evenly and a resumed run replays the same split.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+from pathlib import Path
+
+import numpy as np
+
+from aerosurv_fdm import mission as mission_io
+from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig, WeatherConfig
+from aerosurv_fdm.mission import Mission, MissionError
+
+CALM = "calm"  # the reserved name of no degradation: the neutral default of every condition section
+CONDITIONS = {"weather": WeatherConfig, "sensing": SensingConfig, "comms": CommsConfig, "attrition": AttritionConfig}
+PHYSICS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward", "state")
+FOLDER = mission_io.MISSIONS_DIR / "scenarios"
+
+
+def known() -> list[str]:
+    """The names a `training.scenarios` entry may take."""
+    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml"))]
+
+
+def path_of(name: str) -> Path:
+    return FOLDER / f"{name}.yaml"
+
+
+def conditions(mission: Mission) -> dict[str, object]:
+    """The four condition sections of a mission, by name."""
+    return {section: getattr(mission, section) for section in CONDITIONS}
+
+
+def _load(name: str) -> Mission:
+    """A scenario's mission (its own scenario list is dropped: it contributes conditions only)."""
+    return mission_io.load(path_of(name), ("training.scenarios=[]",))
+
+
+def problem(mission: Mission) -> tuple[str, str] | None:
+    """(field, what is wrong) for the first entry of `training.scenarios` that cannot be trained; None if all can."""
+    if mission.training.learner != "mappo":
+        return "training.scenarios", "a scenario mixture is a MAPPO option (training.learner: mappo)"
+    moved = [f"{s}.{f.name}" for s, cls in CONDITIONS.items() for f in dataclasses.fields(cls)
+             if getattr(getattr(mission, s), f.name) != getattr(cls(), f.name)]
+    if moved:
+        return moved[0], ("must stay neutral when training.scenarios is given: the scenarios set the training "
+                          "conditions (list a scenario instead, or 'calm')")
+    names = known()
+    for i, name in enumerate(mission.training.scenarios):
+        where = f"training.scenarios.{i}"
+        if name in mission.training.scenarios[:i]:
+            return where, f"scenario {name!r} appears twice"
+        if name not in names:
+            close = difflib.get_close_matches(name, names, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            return where, f"no scenario {name!r}{hint}; known: {', '.join(names)}"
+        if name == CALM:
+            continue
+        try:
+            scenario = _load(name)
+        except MissionError as exc:
+            return where, f"scenario {name!r} does not load: {exc}"
+        differ = [s for s in PHYSICS if getattr(scenario, s) != getattr(mission, s)]
+        if differ:
+            return where, (f"scenario {name!r} flies other physics than this mission ({', '.join(differ)} differ); "
+                           "a scenario may change only weather, sensing, comms and attrition")
+    return None
+
+
+def sub_missions(mission: Mission) -> tuple[tuple[str, Mission], ...]:
+    """(name, mission) per scenario: the base mission with that scenario's conditions; (('', mission),) when the
+    mission lists none."""
+    if not mission.training.scenarios:
+        return (("", mission),)
+    base = dataclasses.replace(mission, training=dataclasses.replace(mission.training, scenarios=()))
+    out = []
+    for name in mission.training.scenarios:
+        sections = {s: cls() for s, cls in CONDITIONS.items()} if name == CALM else conditions(_load(name))
+        out.append((name, dataclasses.replace(base, **sections)))
+    return tuple(out)
+
+
+def split(index: np.ndarray, count: int) -> list[np.ndarray]:
+    """Positions of the episodes (by their run numbers `index`) that fly in each of `count` scenarios."""
+    which = np.asarray(index) % count
+    return [np.flatnonzero(which == k) for k in range(count)]
+
+
+def record(subs: tuple[tuple[str, Mission], ...]) -> dict[str, dict]:
+    """What a checkpoint keeps of a mixture: each scenario's conditions (a resume must see the same ones)."""
+    return {name: {s: dataclasses.asdict(v) for s, v in conditions(m).items()} for name, m in subs if name}
