@@ -32,8 +32,9 @@ def load_mission(source: str | Path | None = None,
 
 
 def mission_presets() -> list[str]:
-    """The names of the missions that ship with the package (`load_mission(name)` takes them)."""
-    return sorted(path.stem for path in mission_mod.MISSIONS_DIR.glob("*.yaml"))
+    """The names of the missions that ship with the package (`load_mission(name)` takes them): 'paper-cond2',
+    and 'scenarios/windy' for the scenario presets."""
+    return mission_mod.preset_names()
 
 
 DEFAULT_MISSION = mission_mod.DEFAULT_MISSION.stem  # what `load_mission(None)` loads
