@@ -11,8 +11,9 @@ kinematic figure on the same episodes and the share of episodes with the same ou
 Run (figures quoted in docs/scenarios.md):
   .venv/bin/python tools/scenario_table.py --psev runs/flight-cond2__s1 --mappo-calm runs/mappo-calm \\
       --mappo-all runs/all-weather --seeds 1001,1002,1003 --episodes 1000 --jsbsim --workers 2 \\
-      --out docs/figures/scenarios.md
-A run-folder option left out leaves its column out. It writes the markdown table (and a JSON record beside it).
+      --out docs/figures/scenarios.json
+A run-folder option left out leaves its column out. It prints the markdown table; --out writes the JSON record
+of every rate and interval, and the table beside it (the same name, ending .md).
 """
 
 from __future__ import annotations
@@ -132,7 +133,7 @@ def main() -> int:
     p.add_argument("--jsbsim", action="store_true", help="also fly intercept and MAPPO on windy and gusty in JSBSim")
     p.add_argument("--jsbsim-episodes", type=int, default=200)
     p.add_argument("--workers", type=int, default=1, help="Ray workers for the JSBSim flights")
-    p.add_argument("--out", type=Path, help="write the markdown here (and the JSON record beside it)")
+    p.add_argument("--out", type=Path, help="write the JSON record here (and the markdown table beside it)")
     args = p.parse_args()
     trained = {"PSw/EV": args.psev, "MAPPO calm": args.mappo_calm, "MAPPO all-weather": args.mappo_all}
     policies = {**{b: b for b in BASELINES}, **{k: v for k, v in trained.items() if v}}
@@ -150,9 +151,9 @@ def main() -> int:
     print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text, encoding="utf-8")
         record = {"seeds": seeds, "episodes": args.episodes, "policies": policies, "kinematic": table, "jsbsim": jsb}
-        args.out.with_suffix(".json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        args.out.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        args.out.with_suffix(".md").write_text(text, encoding="utf-8")
     return 0
 
 
