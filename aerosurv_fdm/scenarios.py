@@ -15,6 +15,7 @@ import difflib
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from aerosurv_fdm import mission as mission_io
 from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig, WeatherConfig
@@ -27,8 +28,16 @@ FOLDER = mission_io.MISSIONS_DIR / "scenarios"
 
 
 def known() -> list[str]:
-    """The names a `training.scenarios` entry may take."""
-    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml"))]
+    """The names a `training.scenarios` entry may take: calm and the presets that are not mixtures themselves."""
+    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml") if not _is_mixture(p))]
+
+
+def _is_mixture(path: Path) -> bool:
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return False  # not a mixture; loading it as a scenario reports what is wrong, with its line
+    return isinstance(raw, dict) and bool((raw.get("training") or {}).get("scenarios"))
 
 
 def path_of(name: str) -> Path:
