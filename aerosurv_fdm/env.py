@@ -38,7 +38,7 @@ from aerosurv_fdm import seeds
 from aerosurv_fdm.errors import require
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.results import Trajectory
-from aerosurv_fdm.sentinel import Sentinel, observe_into
+from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world import rules
 from aerosurv_fdm.world.backends import BACKENDS, make_world
 from aerosurv_fdm.world.base import Episodes, Outcome, Truth, World
@@ -216,6 +216,7 @@ class SurveillanceEnv(ParallelEnv):
         """A copy (pickle, deepcopy) is a fresh env of the same mission whose stream is its own: the source's
         branch extended by where the copy was made and how many copies the source had made before."""
         state = dict(self.__dict__, world=None, agents=[], _history=[], _draws=None, _drawn=0, _clones=0,
+                     sentinel=Sentinel.for_mission(self.mission),  # its own radar tracks
                      _branch=(*self._branch, *_group(1, _process(), self._clones)))
         self._clones += 1
         return state
@@ -227,10 +228,7 @@ class SurveillanceEnv(ParallelEnv):
         self._history = []
 
     def _observe(self, truth: Truth) -> dict[str, np.ndarray]:
-        states = np.empty((1, len(self.possible_agents), self.sentinel.size))
-        observe_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
-                     self.sentinel.scale, states)
-        states = states.astype(self.dtype, copy=False)
+        states = self.sentinel.observe(truth, ended=True).astype(self.dtype, copy=False)
         return {a: states[0, i] for i, a in enumerate(self.possible_agents) if a in self.agents}
 
     def _rewards(self, truth: Truth) -> np.ndarray:

@@ -6,6 +6,10 @@ the searchers are interchangeable and one network serves them all (the layout, e
 `state_size`'s docstring). Distances are divided by a fixed scale (600 km, also in smaller areas, so a
 small area's states are a subset of the large one's) and clipped to [0, 1]; angles are wrapped to
 [-pi, pi) and mapped to [0, 1).
+
+The UFV entries are the radar's picture (`radar.py`, from `mission.sensing`), relative to each searcher's
+true position and heading; with the neutral sensing settings that picture is the truth itself, read
+directly. A `Sentinel` keeps one radar track per batch row, so observe every step of an episode, in order.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import numba
 import numpy as np
 
 from aerosurv_fdm.geodesy import wrap_pi
+from aerosurv_fdm.radar import CALM, Radar, Track, new_track, radar_of, sense_into
 from aerosurv_fdm.world.base import Truth
 
 if TYPE_CHECKING:
@@ -26,6 +31,7 @@ UFV_DISTANCE = 0  # index of d_s in a searcher's state
 UFV_BEARING = 1  # index of theta_s
 UFV_HEADING = 2  # index of phi_s
 OWN_SIZE = 3  # entries of the searcher's own view: the whole state under condition 1
+LOST_DISTANCE, LOST_BEARING = 1.0, 0.5  # how a lost teammate reads: beyond the distance scale, dead ahead
 
 
 def state_size(condition: int, n_searchers: int) -> int:
@@ -39,6 +45,11 @@ def state_size(condition: int, n_searchers: int) -> int:
     - UFV_HEADING (2), phi_s: the UFV's heading relative to i's heading;
     - condition 2 only, for k = 0 .. n - 2 and searcher j = (i + 1 + k) mod n: OWN_SIZE + 2k, d_sj, the
       distance from i to j; OWN_SIZE + 2k + 1, theta_sj, the bearing of j from i relative to i's heading.
+
+    Lost searchers (`Truth.searcher_alive` False, attrition) keep the layout: a lost teammate j reads
+    d_sj = LOST_DISTANCE (1.0, as far as the scale can tell: nobody to team up with) and theta_sj =
+    LOST_BEARING (0.5, dead ahead, so the entry carries no direction), and a lost searcher's own state is
+    all zeros (its actions are ignored; zeros are also what an ended episode reads).
     """
     return OWN_SIZE if condition == 1 else OWN_SIZE + 2 * (n_searchers - 1)
 
@@ -54,12 +65,15 @@ def _dist01(d: float, scale: float) -> float:
 
 
 @numba.njit(cache=True)
-def _observe_one(sxy: np.ndarray, sh: np.ndarray, ux: float, uy: float, uh: float, scale: float,
-                 out: np.ndarray) -> None:
-    """One episode: sxy (n, 2), sh (n,) -> out (n, k)."""
+def _observe_one(sxy: np.ndarray, sh: np.ndarray, alive: np.ndarray, ux: float, uy: float, uh: float,
+                 scale: float, out: np.ndarray) -> None:
+    """One episode: sxy (n, 2), sh (n,), alive (n,) -> out (n, k)."""
     n = sxy.shape[0]
     others = (out.shape[1] - OWN_SIZE) // 2
     for i in range(n):
+        if not alive[i]:
+            out[i, :] = 0.0
+            continue
         x, y, h = sxy[i, 0], sxy[i, 1], sh[i]
         dx, dy = ux - x, uy - y
         out[i, UFV_DISTANCE] = _dist01(math.hypot(dx, dy), scale)
@@ -67,41 +81,62 @@ def _observe_one(sxy: np.ndarray, sh: np.ndarray, ux: float, uy: float, uh: floa
         out[i, UFV_HEADING] = _angle01(uh - h)
         for j in range(others):
             o = (i + 1 + j) % n
+            if not alive[o]:
+                out[i, OWN_SIZE + 2 * j], out[i, OWN_SIZE + 2 * j + 1] = LOST_DISTANCE, LOST_BEARING
+                continue
             ox, oy = sxy[o, 0] - x, sxy[o, 1] - y
             out[i, OWN_SIZE + 2 * j] = _dist01(math.hypot(ox, oy), scale)
             out[i, OWN_SIZE + 2 * j + 1] = _angle01(math.atan2(oy, ox) - h)
 
 
 @numba.njit(cache=True)
-def observe_into(sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
-                 scale: float, out: np.ndarray) -> None:
-    """Fill out (B, n, k) with every searcher's state; k = OWN_SIZE gives condition 1 (`state_size`)."""
+def observe_into(sxy: np.ndarray, sh: np.ndarray, alive: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
+                 outcome: np.ndarray, ended: bool, scale: float, out: np.ndarray) -> None:
+    """Fill out (B, n, k) with every searcher's state; k = OWN_SIZE gives condition 1 (`state_size`).
+
+    Episodes that have ended are skipped (a large batch is mostly finished late on) unless `ended`.
+    """
     for b in range(sxy.shape[0]):
-        _observe_one(sxy[b], sh[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
+        if ended or outcome[b] == 0:
+            _observe_one(sxy[b], sh[b], alive[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
 
 
 @numba.njit(cache=True)
-def observe_running_into(sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
-                         outcome: np.ndarray, scale: float, out: np.ndarray) -> None:
-    """As `observe_into`, skipping episodes that have ended (a large batch is mostly finished late on)."""
-    for b in range(sxy.shape[0]):
-        if outcome[b] == 0:
-            _observe_one(sxy[b], sh[b], uxy[b, 0], uxy[b, 1], uh[b], scale, out[b])
+def observe_sensed_into(radar: Radar, track: Track, seed: np.uint64, index: np.ndarray, t: np.ndarray,
+                        sxy: np.ndarray, sh: np.ndarray, alive: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
+                        outcome: np.ndarray, ended: bool, scale: float, out: np.ndarray) -> None:
+    """As `observe_into`, with the UFV as the radar sees it: `track` advances to each row's step t[b]
+    (every row of `track` is an episode of the batch; a neutral `radar` reads the truth)."""
+    if radar.active:
+        sense_into(radar, track, seed, index, t, uxy, uh, outcome, ended)
+        observe_into(sxy, sh, alive, track.xy, track.h, outcome, ended, scale, out)
+    else:
+        observe_into(sxy, sh, alive, uxy, uh, outcome, ended, scale, out)
 
 
 class Sentinel:
-    """Observes a batch of truths for one state condition."""
+    """Observes a batch of truths for one state condition, through one radar track per batch row.
 
-    def __init__(self, condition: int, n_searchers: int, distance_scale_km: float) -> None:
+    The track of a row starts again wherever truth.t is 0, so one sentinel serves batch after batch
+    (a new track is made when the batch size changes); observing twice at the same step gives the same states.
+    """
+
+    def __init__(self, condition: int, n_searchers: int, distance_scale_km: float, radar: Radar = CALM) -> None:
         self.size = state_size(condition, n_searchers)
         self.scale = distance_scale_km
+        self.radar = radar
+        self._track = new_track(0, radar.latency)
 
-    def observe(self, truth: Truth) -> np.ndarray:
-        """States (B, n, k) in [0, 1]; zeros for episodes that have ended."""
+    def observe(self, truth: Truth, ended: bool = False) -> np.ndarray:
+        """States (B, n, k) in [0, 1]; zeros for episodes that have ended, unless `ended` (the env's last
+        observation of an episode)."""
         b, n = truth.searcher_heading.shape
         out = np.zeros((b, n, self.size))
-        observe_running_into(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading,
-                             truth.outcome, self.scale, out)
+        if self._track.h.shape[0] != b:
+            self._track = new_track(b, self.radar.latency)
+        observe_sensed_into(self.radar, self._track, np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF), truth.episode_index,
+                            truth.t, truth.searcher_xy, truth.searcher_heading, truth.searcher_alive, truth.ufv_xy,
+                            truth.ufv_heading, truth.outcome, ended, self.scale, out)
         return out
 
     def geometry(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -110,5 +145,9 @@ class Sentinel:
                 states[..., UFV_HEADING] * 2 * np.pi - np.pi)
 
     @classmethod
-    def for_mission(cls, mission: Mission) -> Sentinel:
-        return cls(mission.state.condition, mission.searchers.count, mission.state.distance_scale_km)
+    def for_mission(cls, mission: Mission, ufv_step_km: float | None = None) -> Sentinel:
+        """The mission's sentinel; `ufv_step_km` overrides the UFV speed the radar propagates at (km per step,
+        a curriculum stage's), else the mission's ufv.speed_kmh * dt_h."""
+        step = mission.ufv.speed_kmh * mission.dt_h if ufv_step_km is None else ufv_step_km
+        return cls(mission.state.condition, mission.searchers.count, mission.state.distance_scale_km,
+                   radar_of(mission.sensing, step))

@@ -19,7 +19,8 @@ import numpy as np
 from aerosurv_fdm.learn.boltzmann import select
 from aerosurv_fdm.learn.psev import PsevRates, TableArrays, update_episode
 from aerosurv_fdm.learn.rbf import RbfShape, Scratch, action_weights, cell_index, neighbours
-from aerosurv_fdm.sentinel import observe_into
+from aerosurv_fdm.radar import Radar, new_track
+from aerosurv_fdm.sentinel import observe_sensed_into
 from aerosurv_fdm.world import physics, rules
 from aerosurv_fdm.world.params import PhysicsParams
 
@@ -34,12 +35,16 @@ class WorldArrays(NamedTuple):
     dest: np.ndarray  # (B, 2) UFV destination
     t: np.ndarray  # (B,) decision steps taken
     outcome: np.ndarray  # (B,) physics.RUNNING until the episode ends
+    alive: np.ndarray  # (B, n) bool searchers not lost
+    index: np.ndarray  # (B,) int64 episode numbers (they key the radar's draws)
+    seed: np.uint64  # the run's root seed
 
     @classmethod
     def of(cls, truth: Any) -> WorldArrays:
         """The arrays of a world's `Truth` (shared, not copied)."""
         return cls(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading, truth.dest_xy,
-                   truth.t, truth.outcome)
+                   truth.t, truth.outcome, truth.searcher_alive, truth.episode_index,
+                   np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF))
 
 
 class Scene(NamedTuple):
@@ -50,6 +55,7 @@ class Scene(NamedTuple):
     distance_scale: float  # the sentinel's distance scale, km
     reward_r: float  # r of Eq. 1
     diameter: float  # the area's diameter, km (Eq. 1's D)
+    radar: Radar  # the sentinel's radar (`radar.radar_of` of the mission's sensing)
 
 
 class Draws(NamedTuple):
@@ -83,7 +89,7 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
     """
     w = tables.w
-    sxy, sh, uxy, uh, dest, t, outcome = world
+    sxy, sh, uxy, uh, dest, t, outcome, alive, index, seed = world
     temps, uniforms = draws.temps, draws.uniforms
     k_inputs, centres, r_cut, sigma, box = grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box
     idx_a, d2_a, idx_b, d2_b, diffs = scratch
@@ -92,6 +98,7 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
     t_cap = uniforms.shape[1]
     n_actions = w.shape[1]
     obs = np.empty((1, n, k_inputs))
+    track = new_track(1, scene.radar.latency)  # one episode at a time: row 0 starts again at each t == 0
     act = np.empty((1, n), np.int64)
     rew = np.empty((1, n))
     wv = np.empty(n_actions)
@@ -111,7 +118,9 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
         while outcome[e] == physics.RUNNING:
             if tau == t_cap:
                 raise ValueError("episode longer than the uniforms drawn for it")
-            observe_into(sxy[e:e + 1], sh[e:e + 1], uxy[e:e + 1], uh[e:e + 1], scene.distance_scale, obs)
+            observe_sensed_into(scene.radar, track, seed, index[e:e + 1], t[e:e + 1], sxy[e:e + 1], sh[e:e + 1],
+                                alive[e:e + 1], uxy[e:e + 1], uh[e:e + 1], outcome[e:e + 1], False,
+                                scene.distance_scale, obs)
             for i in range(n):
                 if used + box > idx.shape[0]:
                     idx = _grown(idx, used + box)

@@ -145,7 +145,7 @@ class Nets(nn.Module):
 def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Mission, seed: int,
             device: torch.device) -> Batch:
     """Fly every episode to its end with the current actor (float32), recording what PPO needs."""
-    cfg, sentinel = mission.mappo, Sentinel.for_mission(mission)
+    cfg, sentinel = mission.mappo, Sentinel.for_mission(mission, world.params.ufv_step)
     scale, t_max, diameter = mission.state.distance_scale_km, float(mission.failures.t_max), world.params.diameter
     truth = world.reset(episodes)
     b, n = truth.searcher_heading.shape

@@ -24,6 +24,7 @@ from aerosurv_fdm.learn.psev import PsevRates, Tables
 from aerosurv_fdm.learn.rbf import RbfGrid, learning_rate
 from aerosurv_fdm.learn.run_folder import OUTCOMES, RunFolder, TrainingSummary
 from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.radar import radar_of
 from aerosurv_fdm.world import rules
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
@@ -121,7 +122,8 @@ class Trainer:
             truth = world.reset(draw_episodes(gen_ep, n, m.seed, chunk.start))
             uniforms = gen_pol.random((n, rules.step_limit(world.params), m.searchers.count))
             draws = Draws(temps=temperatures(lr, chunk.start, n, total), uniforms=uniforms)
-            scene = Scene(world.deltas, world.params, m.state.distance_scale_km, m.reward.r, world.params.diameter)
+            scene = Scene(world.deltas, world.params, m.state.distance_scale_km, m.reward.r, world.params.diameter,
+                          radar_of(m.sensing, world.params.ufv_step))
             if chunk.new_stage:
                 tables.reset_expected()
             t0 = time.perf_counter()

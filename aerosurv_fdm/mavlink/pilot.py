@@ -149,7 +149,7 @@ class Pilot:
             radius_km=0.0,
             searcher_alive=np.ones((1, n), dtype=np.bool_),
             episode_index=np.zeros(1, dtype=np.int64),
-            seed=0,
+            seed=seed,  # with (episode, step) below it keys the radar's draws, as in direct mode
         )
 
     # --- output ---------------------------------------------------------------------------------
@@ -339,6 +339,7 @@ class Pilot:
             heading.append(point_plane_heading(course, rot))
         self._xy[:] = flat
         self._heading[:] = heading
+        self._truth.t[0], self._truth.episode_index[0] = self.step, self.episode
         return self._truth
 
     def run(self, idle_timeout_s: float = 30.0, what: str = "the fleet") -> None:
