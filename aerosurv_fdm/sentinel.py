@@ -125,16 +125,16 @@ class Sentinel:
         self.size = state_size(condition, n_searchers)
         self.scale = distance_scale_km
         self.radar = radar
-        self._track = new_track(0, radar.latency)
+        self.track = new_track(0, radar.latency)  # the radar's memory and picture of the last observation
 
     def observe(self, truth: Truth, ended: bool = False) -> np.ndarray:
         """States (B, n, k) in [0, 1]; zeros for episodes that have ended, unless `ended` (the env's last
         observation of an episode)."""
         b, n = truth.searcher_heading.shape
         out = np.zeros((b, n, self.size))
-        if self._track.h.shape[0] != b:
-            self._track = new_track(b, self.radar.latency)
-        observe_sensed_into(self.radar, self._track, np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF), truth.episode_index,
+        if self.track.h.shape[0] != b:
+            self.track = new_track(b, self.radar.latency)
+        observe_sensed_into(self.radar, self.track, np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF), truth.episode_index,
                             truth.t, truth.searcher_xy, truth.searcher_heading, truth.searcher_alive, truth.ufv_xy,
                             truth.ufv_heading, truth.outcome, ended, self.scale, out)
         return out

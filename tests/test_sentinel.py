@@ -9,7 +9,16 @@ import pytest
 
 from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.learn.rbf import RbfGrid
-from aerosurv_fdm.sentinel import OWN_SIZE, UFV_BEARING, UFV_DISTANCE, UFV_HEADING, Sentinel, state_size
+from aerosurv_fdm.sentinel import (
+    LOST_BEARING,
+    LOST_DISTANCE,
+    OWN_SIZE,
+    UFV_BEARING,
+    UFV_DISTANCE,
+    UFV_HEADING,
+    Sentinel,
+    state_size,
+)
 
 
 @pytest.mark.parametrize("a, wrapped", [(math.pi, -math.pi), (-math.pi, -math.pi), (3 * math.pi, -math.pi),
@@ -74,3 +83,18 @@ def test_distances_clip_at_one_and_angles_stay_in_unit_interval(placed_world):
 def test_condition1_is_the_first_three_inputs(placed_world):
     tr = _truth(placed_world)
     np.testing.assert_allclose(Sentinel(1, 3, 600.0).observe(tr), Sentinel(2, 3, 600.0).observe(tr)[..., :3])
+
+
+def test_lost_searchers_read_as_absent_and_keep_the_layout(placed_world):
+    tr = _truth(placed_world, searcher_xy=np.array([[[0.0, 0.0], [0.0, 300.0], [-120.0, 0.0]]]),
+                searcher_heading=np.array([[0.0, math.pi / 2, math.pi]]), ufv_xy=np.array([[300.0, 300.0]]))
+    before = Sentinel(2, 3, 600.0).observe(tr)
+    tr.searcher_alive[0, 1] = False
+    s = Sentinel(2, 3, 600.0).observe(tr)
+    assert s.shape == before.shape
+    np.testing.assert_array_equal(s[0, 1], 0.0)  # the lost searcher's own state
+    np.testing.assert_array_equal(s[0, 0, OWN_SIZE:OWN_SIZE + 2], [LOST_DISTANCE, LOST_BEARING])  # 1 is 0's first
+    np.testing.assert_array_equal(s[0, 2, OWN_SIZE + 2:], [LOST_DISTANCE, LOST_BEARING])  # and 2's second
+    np.testing.assert_array_equal(s[0, 0, :OWN_SIZE], before[0, 0, :OWN_SIZE])  # the rest as before
+    np.testing.assert_array_equal(s[0, 0, OWN_SIZE + 2:], before[0, 0, OWN_SIZE + 2:])
+    np.testing.assert_array_equal(s[0, 2, :OWN_SIZE + 2], before[0, 2, :OWN_SIZE + 2])
