@@ -16,6 +16,7 @@ from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.learn.loop import Draws, Scene, UpdateLogBuffers, WorldArrays, train_chunk
 from aerosurv_fdm.learn.psev import PsevRates, Tables
 from aerosurv_fdm.learn.rbf import RbfGrid
+from aerosurv_fdm.mavlink.session import FlyOptions, fly
 from aerosurv_fdm.policies import start_episodes
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.radar import radar_of
@@ -217,3 +218,13 @@ def test_each_knob_changes_some_intercept_outcomes(knob):
     _, calm = _fly(_mission(), 200, batch=200)
     _, sensed = _fly(_mission(knob), 200, batch=200)
     assert (calm != sensed).any()
+
+
+def test_a_mavlink_pilot_sees_the_picture_direct_guidance_sees():
+    m = mission_mod.loads("sensing: {radar_pd: 0.5, radar_sigma_km: 20, radar_period_steps: 2, "
+                          "radar_latency_steps: 1}", "<test>")
+    runs = {g: fly(m, make_policy("intercept", m), FlyOptions(guidance=g), 30, seed=3) for g in ("direct", "mavlink")}
+    calm = mission_mod.loads("", "<test>")
+    assert runs["mavlink"]["outcomes"] == runs["direct"]["outcomes"]
+    assert runs["mavlink"]["steps"] == runs["direct"]["steps"]
+    assert runs["direct"]["steps"] != fly(calm, make_policy("intercept", calm), FlyOptions(), 30, seed=3)["steps"]
