@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from aerosurv_fdm.api.missions import default_seed, make_policy
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.parallel import Workers
 
@@ -102,12 +103,34 @@ def fly_logged(mission: Mission, policy: Policy | str | Path, *, backend: str = 
 
 def fly_options(guidance: str | None = None, gcs: Iterable[str] = (), speed: float | None = None,
                 tlog: str | Path | None = None, signing_key: str | Path | None = None,
-                pilot_link: str | None = None) -> FlyOptions:
-    """How a MAVLink flight is wired (speed None: real time with a ground station, else as fast as possible)."""
+                pilot_link: str | None = None, link_loss: float | str = 0.0) -> FlyOptions:
+    """How a MAVLink flight is wired (speed None: real time with a ground station, else as fast as possible).
+
+    `link_loss` in [0, 1): the pilot's link drops each datagram, each way, with this probability (seeded by the
+    flight's seed); it needs guidance 'mavlink', which it implies when `guidance` is None."""
+    from dataclasses import replace
+
     from aerosurv_fdm.flylog import fly_options as options
 
-    return options(guidance, list(gcs), speed, Path(tlog) if tlog else None,
+    link_loss = check_link_loss(link_loss)
+    if link_loss and guidance not in (None, "mavlink"):
+        raise AerosurvError("--link-loss needs --guidance mavlink: the lossy link is the pilot's")
+    if link_loss:
+        guidance = "mavlink"
+    opts = options(guidance, list(gcs), speed, Path(tlog) if tlog else None,
                    Path(signing_key) if signing_key else None, pilot_link)
+    return replace(opts, link_loss=link_loss)
+
+
+def check_link_loss(loss: float | str) -> float:
+    """A datagram loss probability in [0, 1) (a number or its text), or an AerosurvError saying so."""
+    try:
+        value = float(loss)
+    except (TypeError, ValueError):
+        raise AerosurvError(f"--link-loss {loss!r}: expected a probability in [0, 1)") from None
+    if not 0.0 <= value < 1.0:  # also refuses NaN
+        raise AerosurvError(f"--link-loss {loss}: must be a probability in [0, 1)")
+    return value
 
 
 def fly_mavlink_logged(mission: Mission, policy: Policy | str | Path, opts: FlyOptions, *, backend: str = "jsbsim",

@@ -19,22 +19,27 @@ if TYPE_CHECKING:
 
 def run_pilot(mission: Mission, policy: Policy | str | Path, link: str, *, seed: int | None = None,
               signing_key: str | Path | None = None, greedy: bool = False, idle_timeout_s: float = 30.0,
-              on_ready: Any = None) -> PilotRun:
+              on_ready: Any = None, link_loss: float | str = 0.0) -> PilotRun:
     """Fly a MAVLink fleet (`aerosurv fly --guidance mavlink --pilot-link`) from its telemetry alone, with
     `policy`, until the fleet announces the end of its run. `on_ready()` is called once the link is open.
 
     `seed` (default `default_seed`) must be the fleet's: the policy's per-decision numbers come from it.
+    `link_loss` in [0, 1): the pilot's own link drops each datagram, each way, with this probability (to test
+    a pilot over a lossy radio when the fleet's link is clean; `aerosurv fly --link-loss` is the fleet's).
     """
+    from aerosurv_fdm.api.flight import check_link_loss
     from aerosurv_fdm.geodesy import LocalFrame
     from aerosurv_fdm.mavlink import link as links
-    from aerosurv_fdm.mavlink.session import make_pilot
+    from aerosurv_fdm.mavlink.session import lossy, make_pilot
 
     key = load_signing_key(signing_key) if signing_key else None
     if isinstance(policy, (str, Path)):
         policy = make_policy(policy, mission, greedy=greedy)
+    loss = check_link_loss(link_loss)
+    seed = default_seed(mission, seed)
     transport = links.open_link(link)
     frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
-    pilot = make_pilot(mission, policy, transport, default_seed(mission, seed), key, frame)
+    pilot = make_pilot(mission, policy, lossy(transport, loss, seed, end=1), seed, key, frame)
     if on_ready is not None:
         on_ready()
     try:

@@ -72,6 +72,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(e.g. udpin:127.0.0.1:14560); default: in-process pilot",
     )
     g.add_argument(
+        "--link-loss",
+        default=None,
+        metavar="P",
+        help="the pilot's link drops each datagram, both ways, with probability P in [0, 1), seeded by --seed; "
+        "the pilot resends what is not ACKed (implies --guidance mavlink)",
+    )
+    g.add_argument(
         "--verbose",
         action="store_true",
         help="log every kind of rejected input (first three of each, then every 1000th)",
@@ -87,7 +94,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def wants_mavlink(args: argparse.Namespace) -> bool:
     """True if any MAVLink option was given (the direct path on --backend is taken otherwise)."""
-    return bool(args.guidance or args.gcs or args.tlog or args.speed or args.signing_key or args.pilot_link)
+    return bool(args.guidance or args.gcs or args.tlog or args.speed or args.signing_key or args.pilot_link
+                or args.link_loss is not None)
 
 
 def run_command(args: argparse.Namespace, mission: api.Mission, seed: int) -> tuple[dict[str, Any], str]:
@@ -95,7 +103,8 @@ def run_command(args: argparse.Namespace, mission: api.Mission, seed: int) -> tu
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
     )
-    opts = api.fly_options(args.guidance, args.gcs, args.speed, args.tlog, args.signing_key, args.pilot_link)
+    opts = api.fly_options(args.guidance, args.gcs, args.speed, args.tlog, args.signing_key, args.pilot_link,
+                           args.link_loss or 0.0)
     policy = api.make_policy(args.policy, mission, greedy=args.greedy)
     quiet = getattr(args, "quiet", False)
     out = Path(args.out) if args.out else RUNS_DIR / f"{mission.name}-fly"
@@ -115,9 +124,12 @@ def run_command(args: argparse.Namespace, mission: api.Mission, seed: int) -> tu
     events = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in summary["counters"].items()) or "none"
     if files:
         summary["flight_files"] = [str(p) for p in files.paths]
+    link = summary.get("link")
+    lossy = (f"link loss {link['loss']:g}: {link['lost_commands']} commands lost"
+             + (f", {link['resent']} resent" if "resent" in link else "") + "\n") if link else ""
     text = (
         f"{opts.guidance} guidance, {args.backend} world, {plural(args.episodes, 'episode')} "
-        f"in {summary['wall_s']:.2f} s: success {100 * summary['success_rate']:.1f} %\n"
+        f"in {summary['wall_s']:.2f} s: success {100 * summary['success_rate']:.1f} %\n{lossy}"
         f"sent per link: {sent}; refused or unusual MAVLink events (see --verbose): {events}\n"
         f"CSV logs and pictures in {out}" + (f"; flight files {', '.join(summary['flight_files'])}" if files else "")
     )

@@ -26,6 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--signing-key", type=Path, default=None, metavar="FILE", help="sign commands with this key")
     p.add_argument("--idle-timeout", type=_seconds, default=30.0,
                    help="give up after this long without traffic (s)")
+    p.add_argument("--link-loss", default=0.0, metavar="P",
+                   help="this link drops each datagram, both ways, with probability P in [0, 1) (seeded by --seed)")
     p.add_argument("--json", action="store_true", help="print the pilot's counters as JSON at the end")
     p.add_argument("--verbose", action="store_true", help="log rejected input and refused commands")
     p.set_defaults(func=main)
@@ -49,7 +51,8 @@ def main(args: argparse.Namespace) -> int:
         print(f"aerosurv pilot: waiting for the fleet at {args.link}", file=sys.stderr, flush=True)
 
     run = api.run_pilot(mission, args.policy, args.link, seed=args.seed, signing_key=args.signing_key,
-                        greedy=args.greedy, idle_timeout_s=args.idle_timeout, on_ready=ready)
+                        greedy=args.greedy, idle_timeout_s=args.idle_timeout, on_ready=ready,
+                        link_loss=args.link_loss)
     print(json.dumps(run.to_dict()) if args.json else
           f"pilot: {common.plural(run.decisions, 'decision')} in {common.plural(len(run.outcomes), 'episode')}; "
           f"the last: {'; '.join(run.outcomes[-3:]) or 'none'}")

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import logging
 import math
-import select
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -28,21 +27,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aerosurv_fdm import guidance
 from aerosurv_fdm.errors import AerosurvError
-from aerosurv_fdm.mavlink import modes, params, protocol, telemetry
+from aerosurv_fdm.mavlink import lockstep, modes, params, protocol, telemetry
 from aerosurv_fdm.mavlink.codec import Codec
 from aerosurv_fdm.mavlink.constants import Message
-from aerosurv_fdm.mavlink.control import Guidance
 from aerosurv_fdm.mavlink.flight import Flight
 from aerosurv_fdm.mavlink.mission_items import MissionLists
 from aerosurv_fdm.mavlink.parser import Parser, count, frame_bytes
+from aerosurv_fdm.mavlink.steering import Steering
 from aerosurv_fdm.mavlink.streams import Streams, default_rates
 from aerosurv_fdm.mavlink.telemetry import AircraftState, TargetReport
 from aerosurv_fdm.mavlink.tlog import TlogWriter
-from aerosurv_fdm.mavlink.transport import MemoryLink, Transport, UdpLink
+from aerosurv_fdm.mavlink.transport import Transport, wait_any
 from aerosurv_fdm.mavlink.vehicle import VehicleEndpoint
 from aerosurv_fdm.world.base import Episodes, Outcome
+from aerosurv_fdm.world.chance import wind_velocity_ms
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -52,8 +51,8 @@ log = logging.getLogger("aerosurv.mavlink")
 SENTINEL_ORBIT_KM = 5.0
 SENTINEL_SPEED_MS = 60.0
 BURST_REPEAT_S = 0.5
+FINISH_REPEATS = 9  # more copies of the run's end to the pilot: 0.3 ** 12 = 5e-7 all lost at 30 % loss
 RUNNING = int(Outcome.RUNNING)
-LOITER_KINDS = frozenset({"loiter", "home", "point"})  # orbits whose radius is WP_LOITER_RAD unless given
 
 
 @dataclass
@@ -80,7 +79,7 @@ class Fleet:
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         cfg = mission.mavlink
-        self.cfg, self.flight, self.n = cfg, flight, mission.searchers.count
+        self.cfg, self.flight, self.n, self.weather = cfg, flight, mission.searchers.count, mission.weather
         self.key, self.tlog, self.speed, self.clock = key, tlog, speed, clock
         frame = flight.frame
         centre = (frame.ref_lat_deg, frame.ref_lon_deg)
@@ -103,21 +102,23 @@ class Fleet:
                                  cfg.sentinel_alt_m, False)
         self.vehicles = {v.sysid: v for v in [*self.searchers, self.sentinel]}
         self._index = {v.sysid: i for i, v in enumerate(self.searchers)}
-        self._orbit_entry: dict[int, tuple[int, float, float, float]] = {}  # i -> (serial, x, y, heading) at entry
+        self.steering = Steering(flight, self.searchers)
         self.ports: list[Port] = []
         self.peers: list[Callable[[], None]] = []  # in-process clients polled while the fleet waits
         self.stats: Counter[str] = Counter()
         self.sim_s = 0.0
         self._wrap_ms = telemetry.boot_wrap_ms(flight.dt_s)
         self._expected: tuple[Port, int, str] | None = None
+        self._wind = np.zeros(2)  # the episode's steady air velocity (east, north) m/s, reported as WIND
+        self._open_tag: float | None = None  # the decision point whose commands are awaited (lockstep.py)
+        self._last_end: list[bytes] = []  # the last episode's end, repeated with the next one's first bursts
         self.on_decision: Callable[[Flight], None] | None = None  # at every decision point, and at the end
 
     def add_link(self, name: str, transport: Transport) -> Port:
         rates = default_rates(self.cfg)
         reporters = set(self.vehicles) if self.cfg.adsb_from == "all" else {self.sentinel.sysid}
-        defaults = {
-            s: {k: hz for k, hz in rates.items() if k != "ADSB_VEHICLE" or s in reporters} for s in self.vehicles
-        }
+        only = {"ADSB_VEHICLE": reporters, "WIND": set(self._index)}  # the searchers feel the wind
+        defaults = {s: {k: hz for k, hz in rates.items() if s in only.get(k, (s,))} for s in self.vehicles}
         port = Port(name, transport, Parser(self.key), Streams(defaults, self.clock()))
         self.ports.append(port)
         return port
@@ -169,6 +170,8 @@ class Fleet:
             if "target" not in made:
                 made["target"] = self._target()
             frame = telemetry.adsb(v.codec, made["target"])
+        elif name == "WIND":
+            frame = telemetry.wind(v.codec, float(self._wind[0]), float(self._wind[1]))
         else:
             state_key = (sysid, "state")
             if state_key not in made:
@@ -214,7 +217,17 @@ class Fleet:
         frames.append(telemetry.adsb(self.sentinel.codec, self._target()))
         for v in self.searchers:
             v.boot_ms = time_ms
-        self._send(frames)
+        if self._last_end and self.flight.truth.t[0] == 0:  # a pilot that lost the end learns it before deciding
+            self._send(frames, [p for p in self.ports if p.name != "pilot"])
+            self._to_pilot([*self._last_end, *frames])
+        else:
+            self._send(frames)
+
+    def _to_pilot(self, frames: list[bytes]) -> None:
+        """A datagram for the pilot's link only, not logged: a repeat of what the tlog has."""
+        for port in self.ports:
+            if port.name == "pilot":
+                port.transport.send(b"".join(frames))
 
     def announce(self, text: str, everyone: bool = True) -> None:
         """A STATUSTEXT from every vehicle (a ground station shows the selected vehicle's), or the sentinel's."""
@@ -227,13 +240,8 @@ class Fleet:
 
     def service(self, timeout: float = 0.0) -> None:
         """Receive and answer everything waiting on every link (waiting at most `timeout` s)."""
-        if timeout > 0 and not any(isinstance(p.transport, MemoryLink) and p.transport.waiting()
-                                   for p in self.ports):
-            fds = [p.transport for p in self.ports if isinstance(p.transport, UdpLink)]
-            if fds:
-                select.select(fds, [], [], timeout)
-            else:
-                time.sleep(timeout)
+        if timeout > 0:
+            wait_any([p.transport for p in self.ports], timeout)
         for port in self.ports:
             for datagram, peer in port.transport.recv_from(0.0):
                 messages = port.parser.feed(datagram)
@@ -264,6 +272,10 @@ class Fleet:
         if vehicle is None or not vehicle.for_me(msg):
             count(self.stats, "not_for_me", f"{msg.get_type()} to {target} on {port.name}")
             return
+        if lockstep.is_stale(msg, self.cfg.pilot_sysid, self._open_tag):
+            self.stats["stale_commands"] += 1
+            replies.append(lockstep.ack(vehicle.codec, msg))
+            return
         reply = vehicle.handle(msg, self.clock(), port.streams)
         replies += reply.frames
         if reply.broadcast:
@@ -275,47 +287,9 @@ class Fleet:
         if i is None:
             return
         if reply.guidance_changed:
-            self._apply_guidance(i)
+            self.steering.apply_guidance(i)
         if reply.param:
-            self._apply_param(i, reply.param)
-
-    # --- guidance -------------------------------------------------------------------------------
-
-    def _apply_guidance(self, i: int) -> None:
-        """Hand searcher i's guidance to the flight: a course, an orbit, or nothing (hold the course)."""
-        g = self.searchers[i].guidance
-        if g.kind == "course":
-            self.flight.steer_course(i, g.course_deg)
-        else:
-            self.flight.follow(i, None if g.kind == "none" else self._orbit(i, g))
-
-    def _orbit(self, i: int, g: Guidance) -> guidance.Orbit:
-        """The orbit a guidance kind means, with WP_LOITER_RAD and ROLL_LIMIT_DEG as they are now."""
-        table = self.searchers[i].params
-        radius_m = table["WP_LOITER_RAD"]
-        if g.kind == "point":
-            x, y = self.flight.frame.to_plane(*g.point)
-            return guidance.loiter(float(x), float(y), g.radius_m or radius_m)
-        if g.kind == "home":
-            hx, hy = self.flight.home_xy[i]
-            return guidance.loiter(float(hx), float(hy), radius_m)
-        entry = self._orbit_entry.get(i)
-        if entry is None or entry[0] != g.serial:  # loiter and circle start where the mode was entered
-            entry = self._orbit_entry[i] = (g.serial, *self.flight.position(i))
-        _, x, y, heading = entry
-        if g.kind == "circle":
-            return guidance.circle(x, y, heading, self.flight.speed_ms, table["ROLL_LIMIT_DEG"])
-        return guidance.loiter(x, y, radius_m)
-
-    def _apply_param(self, i: int, name: str) -> None:
-        """A parameter that changed takes effect in flight."""
-        v = self.searchers[i]
-        if name == "ROLL_LIMIT_DEG":
-            self.flight.set_bank_limit(i, v.params[name])
-        if (name == "ROLL_LIMIT_DEG" and v.guidance.kind == "circle") or (
-            name == "WP_LOITER_RAD" and v.guidance.kind in LOITER_KINDS
-        ):
-            self._apply_guidance(i)
+            self.steering.apply_param(i, reply.param)
 
     # --- episodes -------------------------------------------------------------------------------
 
@@ -347,18 +321,22 @@ class Fleet:
         """
         start = burst = self.clock()
         flown = [(v.sysid, v.control, b) for v, b in zip(self.searchers, before) if v.control.held_by is None]
+        time_ms, dt_ms = round(self.sim_s * 1000.0) % self._wrap_ms, round(self.flight.dt_s * 1000)
+        self._open_tag = lockstep.decision_tag(time_ms, dt_ms)
         while True:
             missing = [s for s, c, b in flown if c.held_by is None and c.decisions == b]
             if not missing:
+                self._open_tag = None
                 return
             now = self.clock()
             if now - burst > BURST_REPEAT_S:  # a pilot that joined late or lost a datagram gets it again
                 burst = now
                 self._send([telemetry.heartbeat(v.codec, v.mode) for v in self.searchers])
                 self.decision_burst()
-            if now - start > self.cfg.lockstep_timeout_s:
+            if now - start > self.cfg.lockstep_timeout_s:  # they hold their course for this leg
                 self.stats["missed_decisions"] += len(missing)
                 log.warning("fleet: no guidance for vehicles %s at t=%.0f s", missing, self.sim_s)
+                self._open_tag = None
                 return
             self.idle(0.002)
 
@@ -383,13 +361,15 @@ class Fleet:
         for i, v in enumerate(self.searchers):
             self.flight.set_bank_limit(i, v.params["ROLL_LIMIT_DEG"])
             if v.mode != modes.AUTO:
-                self._apply_guidance(i)
+                self.steering.apply_guidance(i)
 
     def fly_episode(
         self, episode: Episodes, index: int, act: Callable[[], np.ndarray] | None, deltas_rad: np.ndarray
     ) -> tuple[int, int]:
         """One episode: (outcome, decision steps); `act` = direct guidance, None = wait for MAVLink."""
         truth = self.flight.reset(episode)
+        if self.weather.wind_speed_ms > 0:
+            self._wind = wind_velocity_ms(self.weather, truth.seed, truth.episode_index)[0]
         self._restore()
         self.telemetry(self.clock())  # heartbeats first: a new client learns modes before deciding
         if self._expected is not None:
@@ -412,7 +392,9 @@ class Fleet:
             if self.on_decision is not None:
                 self.on_decision(self.flight)
         outcome, steps = int(truth.outcome[0]), int(truth.t[0])
-        self.announce(protocol.encode(protocol.EpisodeEnd(index, Outcome(outcome).name, steps)))
+        end = protocol.encode(protocol.EpisodeEnd(index, Outcome(outcome).name, steps))
+        self.announce(end)
+        self._last_end = telemetry.statustext(self.sentinel.codec, end)
         return outcome, steps
 
     def finish(self) -> None:
@@ -421,6 +403,8 @@ class Fleet:
         No telemetry after the last episode: positions stamped at its final decision time would look to a
         pilot like one more decision point.
         """
+        for _ in range(FINISH_REPEATS):  # a lossy pilot link gets more copies
+            self._to_pilot(telemetry.statustext(self.sentinel.codec, protocol.encode(protocol.RunComplete())))
         for _ in range(3):
             self.announce(protocol.encode(protocol.RunComplete()), everyone=False)
             for peer in self.peers:

@@ -6,7 +6,14 @@ searcher and the ADSB_VEHICLE report of the UFV, decides once per decision point
 by time_boot_ms = k * dt, see fleet.py), and sends COMMAND_INT MAV_CMD_GUIDED_CHANGE_HEADING
 with course over ground = reported course - action delta (a positive delta is a left turn).
 A searcher in AUTO is first switched to GUIDED (the pilot's mode for its own commands).
-Every command is resent until ACKed (bounded), and falls back to COMMAND_LONG on UNSUPPORTED.
+
+Lost datagrams (a real radio, or `--link-loss`): a command not ACKed within ack_timeout_s is resent,
+at most `retries` times (COMMAND_LONG's confirmation counts the resends, as the MAVLink command
+protocol has it), and falls back to COMMAND_LONG on UNSUPPORTED. A command still not ACKed after
+that is given up (counter `no_ack`): the searcher holds its course until the next decision point,
+and the run goes on. Each heading command carries its decision point's tag (lockstep.py), so a
+resend that arrives after the fleet flew on is not flown at the next point. An episode's end is
+taken once, whichever copy arrives (the fleet repeats it with the next episode's first positions).
 
 The operator's word wins: a searcher in a mode the pilot did not set (RTL, LOITER, CIRCLE, ...)
 is left alone, and one that answers TEMPORARILY_REJECTED (an operator holds it) gets no more
@@ -32,6 +39,7 @@ from aerosurv_fdm.mavlink import modes, protocol, telemetry
 from aerosurv_fdm.mavlink.codec import Codec, layout
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.mavlink.constants import Message
+from aerosurv_fdm.mavlink.lockstep import decision_tag
 from aerosurv_fdm.mavlink.parser import Parser
 from aerosurv_fdm.mavlink.transport import Transport
 from aerosurv_fdm.policies import Policy, start_episodes
@@ -41,7 +49,7 @@ from aerosurv_fdm.world.episodes import decision_uniforms
 
 log = logging.getLogger("aerosurv.pilot")
 # telemetry the decision does not need
-NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT", "EXTENDED_SYS_STATE", "HOME_POSITION")
+NOT_READ = ("ATTITUDE", "VFR_HUD", "SYS_STATUS", "GPS_RAW_INT", "EXTENDED_SYS_STATE", "HOME_POSITION", "WIND")
 
 
 class Fix(NamedTuple):
@@ -148,8 +156,8 @@ class Pilot:
             outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
             radius_km=0.0,
             searcher_alive=np.ones((1, n), dtype=np.bool_),
-            episode_index=np.zeros(1, dtype=np.int64),
-            seed=0,
+            episode_index=np.zeros(1, dtype=np.int64),  # the pilot's episode and step (`_picture`)
+            seed=int(seed),
         )
 
     # --- output ---------------------------------------------------------------------------------
@@ -157,10 +165,10 @@ class Pilot:
     def _command(self, p: Pending) -> None:
         a = p.params
         if p.as_int:
-            frame = self.codec.frame(COMMAND_INT, p.sysid, 1, mav.FRAME_GLOBAL, p.command, 0, 0, a[0], a[1], a[2], 0.0,
+            frame = self.codec.frame(COMMAND_INT, p.sysid, 1, mav.FRAME_GLOBAL, p.command, 0, 0, a[0], a[1], a[2], a[3],
                                      0, 0, 0.0)
         else:
-            frame = self.codec.frame(COMMAND_LONG, p.sysid, 1, p.command, p.tries - 1, a[0], a[1], a[2], 0.0, 0.0, 0.0,
+            frame = self.codec.frame(COMMAND_LONG, p.sysid, 1, p.command, p.tries - 1, a[0], a[1], a[2], a[3], 0.0, 0.0,
                                      0.0)
         self._outbox.append(frame)
         p.sent_at = self._now
@@ -177,12 +185,15 @@ class Pilot:
                                                  mav.STATE_ACTIVE, 3))
 
     def _resend(self, now: float) -> None:
+        """Resend each command overdue for its ACK; give up one resent `retries` times (it holds its course)."""
         for key, p in list(self.pending.items()):
             if now - p.sent_at < self.cfg.ack_timeout_s:
                 continue
             if p.tries > self.cfg.retries:
                 del self.pending[key]
                 self.stats["no_ack"] += 1
+                if p.command == mav.CMD_DO_SET_MODE and self._after_mode.pop(p.sysid, None) is not None:
+                    self.stats["no_ack"] += 1  # the course that waited for GUIDED is given up with it
                 log.warning("pilot: no ACK from %d for %s", p.sysid, mav.command_name(p.command))
                 continue
             p.tries += 1
@@ -250,7 +261,7 @@ class Pilot:
         said = protocol.decode(msg.text)
         if isinstance(said, protocol.RunComplete):
             self.done = True
-        elif isinstance(said, protocol.EpisodeEnd):
+        elif isinstance(said, protocol.EpisodeEnd) and said.episode >= self.episode:  # once, whichever copy
             self.outcomes.append(protocol.encode(said))
             self.episode = said.episode + 1
             self.step = 0
@@ -294,7 +305,7 @@ class Pilot:
             return
         self._after_mode[sysid] = params
         if (sysid, mav.CMD_DO_SET_MODE) not in self.pending:
-            self._issue(sysid, mav.CMD_DO_SET_MODE, (1.0, float(modes.GUIDED), 0.0), as_int=False)
+            self._issue(sysid, mav.CMD_DO_SET_MODE, (1.0, float(modes.GUIDED), 0.0, 0.0), as_int=False)
 
     # --- deciding -------------------------------------------------------------------------------
 
@@ -317,12 +328,13 @@ class Pilot:
         actions = np.asarray(self.policy.act(states, uniforms))[0].tolist()
         self.step += 1
         self.stats["decisions"] += 1
+        tag = decision_tag(latest, self.dt_ms)
         for sysid, fix, a in zip(self.ids, fixes, actions):
             if not self._flies(sysid):
                 continue
             course = (fix.course_deg - self.deltas_deg[a]) % 360.0
             course = 0.0 if course >= 360.0 else course
-            self._guide(sysid, (0.0, course, self.turn_accel_ms2))
+            self._guide(sysid, (0.0, course, self.turn_accel_ms2, tag))
 
     def _after(self, time_ms: int, than_ms: int) -> bool:
         """True if fleet time `time_ms` is later than `than_ms` (-1: nothing yet), across time_boot_ms's wrap."""
@@ -339,6 +351,7 @@ class Pilot:
             heading.append(point_plane_heading(course, rot))
         self._xy[:] = flat
         self._heading[:] = heading
+        self._truth.episode_index[0], self._truth.t[0] = self.episode, self.step  # the sensing draws' counters
         return self._truth
 
     def run(self, idle_timeout_s: float = 30.0, what: str = "the fleet") -> None:

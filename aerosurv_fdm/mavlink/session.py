@@ -20,7 +20,7 @@ from aerosurv_fdm.mavlink.fleet import Fleet
 from aerosurv_fdm.mavlink.flight import Flight, make_flight
 from aerosurv_fdm.mavlink.pilot import Pilot
 from aerosurv_fdm.mavlink.tlog import TlogWriter
-from aerosurv_fdm.mavlink.transport import Transport, memory_pair, open_link
+from aerosurv_fdm.mavlink.transport import LossyTransport, Transport, memory_pair, open_link
 from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
 from aerosurv_fdm.world.base import ENDINGS, Outcome
@@ -41,12 +41,34 @@ class FlyOptions:
     tlog: Path | None = None
     key: bytes | None = None
     pilot_link: str | None = None  # None = in-process pilot over a memory link
+    link_loss: float = 0.0  # probability that the pilot's link drops a datagram, each way (transport.LossyTransport)
 
 
 def peer_url(url: str) -> str:
     """The connection string the other end uses (udpin:H:P <-> udpout:H:P)."""
     kind, _, rest = url.partition(":")
     return f"{'udpout' if kind == 'udpin' else 'udpin'}:{rest}"
+
+
+def lossy(transport: Transport, loss: float, seed: int, end: int = 0) -> Transport:
+    """The link itself, or (loss > 0) the link dropping datagrams both ways with probability `loss`."""
+    return LossyTransport(transport, loss, seed, end) if loss > 0 else transport
+
+
+def link_summary(fleet: Fleet, pilot: Pilot | None, loss: float) -> dict[str, Any]:
+    """What the lossy pilot link did: datagrams dropped, commands resent and commands finally lost.
+
+    `lost_commands` counts the searchers' decisions that never arrived (each held its course for that
+    leg); the pilot's own counters (in-process only) say how often it resent and gave up.
+    """
+    port = next(p for p in fleet.ports if p.name == "pilot")
+    out: dict[str, Any] = {"loss": loss, "lost_commands": fleet.stats["missed_decisions"],
+                           "stale_commands": fleet.stats["stale_commands"]}
+    if isinstance(port.transport, LossyTransport):
+        out |= {"dropped": dict(port.transport.dropped), "passed": dict(port.transport.passed)}
+    if pilot is not None:
+        out |= {"resent": pilot.stats["resent"], "given_up": pilot.stats["no_ack"]}
+    return out
 
 
 def make_pilot(
@@ -106,7 +128,7 @@ def fly(
             fleet.add_link(f"gcs{i}", links[-1])
         if opts.guidance == "mavlink":
             if opts.pilot_link:
-                links.append(open_link(opts.pilot_link))
+                links.append(lossy(open_link(opts.pilot_link), opts.link_loss, seed))
                 port = fleet.add_link("pilot", links[-1])
                 if notify:
                     notify(f"waiting for the pilot on {opts.pilot_link} "
@@ -114,7 +136,7 @@ def fly(
                 fleet.expect_client(port, mission.mavlink.pilot_sysid, f"pilot (sysid {mission.mavlink.pilot_sysid})")
             else:
                 fleet_end, pilot_end = memory_pair()
-                fleet.add_link("pilot", fleet_end)
+                fleet.add_link("pilot", lossy(fleet_end, opts.link_loss, seed))
                 pilot = make_pilot(mission, policy, pilot_end, seed, opts.key, flight.frame)
                 fleet.peers.append(pilot.poll)
         sentinel = Sentinel.for_mission(mission)
@@ -161,6 +183,8 @@ def fly(
         "bytes_by_link": {p.name: p.transport.bytes_sent for p in fleet.ports},
         "counters": fleet.counters(),
     }
+    if opts.link_loss:
+        summary["link"] = link_summary(fleet, pilot, opts.link_loss)
     if pilot is not None:
         summary["pilot"] = dict(pilot.stats) | {f"parser.{k}": v for k, v in pilot.parser.stats.items()}
     if tlog:

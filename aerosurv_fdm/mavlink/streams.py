@@ -41,6 +41,7 @@ def default_rates(cfg: MavlinkConfig) -> dict[str, float]:
         "SYS_STATUS": cfg.status_hz,
         "EXTENDED_SYS_STATE": cfg.status_hz,
         "ADSB_VEHICLE": cfg.status_hz,
+        "WIND": cfg.status_hz,  # searchers only (fleet.py): the wind each one feels
         "HOME_POSITION": HOME_HZ,
         "GPS_RAW_INT": cfg.gps_hz,
         "GLOBAL_POSITION_INT": cfg.position_hz,

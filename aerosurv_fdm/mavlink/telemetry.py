@@ -235,3 +235,14 @@ def autopilot_version(codec: Codec) -> bytes:
         product_id=0,
         uid=codec.sysid,
     )
+
+
+WIND = layout("WIND", "direction speed speed_z")
+
+
+def wind(codec: Codec, east_ms: float, north_ms: float) -> bytes:
+    """ArduPilot's WIND (168) of an air velocity (east, north, m/s, where the air goes): the direction it
+    comes FROM (deg, as a ground station draws it), its speed, and no vertical wind."""
+    speed = math.hypot(east_ms, north_ms)
+    from_deg = math.degrees(math.atan2(-east_ms, -north_ms)) % 360.0 if speed > 0 else 0.0
+    return codec.frame(WIND, from_deg, speed, 0.0)

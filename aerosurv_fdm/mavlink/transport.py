@@ -10,10 +10,16 @@ import errno
 import ipaddress
 import select
 import socket
+import time
 from collections import deque
 from typing import Any, Protocol
 
+import numpy as np
+
 from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.world.episodes import rng
+
+LINK_BRANCH = 0x11  # the link's draws within the "comms" stream (the kernel's command loss uses counter draws)
 
 
 class LinkError(AerosurvError):
@@ -162,6 +168,18 @@ class MemoryLink:
         self._inbox.clear()
 
 
+def wait_any(transports: list[Transport], timeout: float) -> None:
+    """Wait at most `timeout` s for a datagram on any of `transports` (in-process ones never block)."""
+    bases = [t.inner if isinstance(t, LossyTransport) else t for t in transports]
+    if any(isinstance(b, MemoryLink) and b.waiting() for b in bases):
+        return
+    fds = [b for b in bases if isinstance(b, UdpLink)]
+    if fds:
+        select.select(fds, [], [], timeout)
+    else:
+        time.sleep(timeout)
+
+
 def memory_pair() -> tuple[MemoryLink, MemoryLink]:
     """Two connected in-process links (fleet side, pilot side)."""
     a_to_b: deque[bytes] = deque()
@@ -172,3 +190,53 @@ def memory_pair() -> tuple[MemoryLink, MemoryLink]:
 def open_link(url: str) -> UdpLink:
     """A UDP link from a connection string (loopback only)."""
     return UdpLink(url)
+
+
+class LossyTransport:
+    """A link that drops each datagram, both ways, with probability `loss` (a radio's lost packets).
+
+    Why a wrapper: the fleet, the pilot and a ground station keep their own links and learn of the
+    loss only as MAVLink does, from missing ACKs and telemetry. Each direction draws from its own
+    seeded generator, so a run's draws repeat (which datagrams they hit depends on wall-clock timing);
+    `end` tells apart the draws of the fleet's end (0) and the pilot's (1) of one seed.
+    """
+
+    def __init__(self, inner: Transport, loss: float, seed: int, end: int = 0) -> None:
+        if not 0.0 <= loss < 1.0:
+            raise LinkError(f"link loss {loss:g}: must be in [0, 1)")
+        self.inner, self.loss = inner, loss
+        self._send_draws, self._recv_draws = (rng(seed, "comms", (LINK_BRANCH, end, way)) for way in (0, 1))
+        self.dropped = {"sent": 0, "received": 0}
+        self.passed = {"sent": 0, "received": 0}
+
+    @property
+    def bytes_sent(self) -> int:
+        return self.inner.bytes_sent
+
+    def _keep(self, way: str, draws: np.random.Generator) -> bool:
+        kept = draws.random() >= self.loss
+        (self.passed if kept else self.dropped)[way] += 1
+        return kept
+
+    def send(self, data: bytes) -> None:
+        if self._keep("sent", self._send_draws):
+            self.inner.send(data)
+
+    def recv_from(self, timeout: float = 0.0) -> list[tuple[bytes, Any]]:
+        return [(d, peer) for d, peer in self.inner.recv_from(timeout) if self._keep("received", self._recv_draws)]
+
+    def recv(self, timeout: float = 0.0) -> list[bytes]:
+        """As the inner link's `recv` (every sender of a kept datagram becomes a peer)."""
+        out = []
+        for data, peer in self.recv_from(timeout):
+            if peer is not None:
+                self.add_peer(peer)
+            out.append(data)
+        return out
+
+    def add_peer(self, peer: Any) -> None:
+        if isinstance(self.inner, UdpLink):
+            self.inner.add_peer(peer)
+
+    def close(self) -> None:
+        self.inner.close()
