@@ -41,7 +41,8 @@ def test_every_vehicle_streams_at_the_configured_rates():
     }
     want = {kind: round(WINDOW_S * hz) for hz, kinds in groups.items() for kind in kinds}
     for v in fleet.vehicles.values():
-        assert {key[1]: n for key, n in seen.items() if key != "bytes" and key[0] == v.sysid} == want, v.sysid
+        wind = {"WIND": round(WINDOW_S * 2.0)} if v in fleet.searchers else {}  # status_hz, the searchers only
+        assert {key[1]: n for key, n in seen.items() if key != "bytes" and key[0] == v.sysid} == want | wind, v.sysid
 
 
 def test_set_message_interval_changes_one_link_only():
