@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 from support.mavlink import Clock, make_fleet
+from support.mavproxy import Console, quit_mavproxy, start_fly, start_mavproxy, stop
+from support.ports import free_udp_port
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
@@ -102,6 +104,20 @@ def test_a_command_is_resent_after_the_timeout_with_its_confirmation_counted_and
     pilot.poll()
     assert [c.target_system for c in _commands(theirs)] == [1]  # only the heading, still unanswered, goes again
     assert pilot.stats["no_ack"] == 4  # two mode switches, and the course that waited for each
+
+
+def test_a_heartbeat_in_guided_stands_for_a_lost_ack_of_the_mode_switch():
+    clock = Clock()
+    pilot, theirs = _pilot(clock)
+    _burst(theirs, 360_000)
+    pilot.poll()
+    assert len(_commands(theirs)) == 3  # the three switches to GUIDED; their ACKs are lost
+    theirs.send(link.Codec(2, 1).encode("HEARTBEAT", type=1, autopilot=3, base_mode=217, custom_mode=15,
+                                        system_status=4, mavlink_version=3))
+    pilot.poll()
+    sent = _commands(theirs)
+    assert [(c.target_system, c.command) for c in sent] == [(2, link.CMD_GUIDED_CHANGE_HEADING)]
+    assert pilot.stats["mode_seen_in_heartbeat"] == 1 and pilot.stats["ack_0"] == 0
 
 
 def test_a_resend_from_a_past_decision_point_is_acked_but_not_flown():
@@ -202,3 +218,30 @@ def test_link_loss_needs_the_pilot(capsys):
     argv = ["fly", "smoke", "--policy", "intercept", "--link-loss", "0.1", "--guidance", "direct"]
     assert main(argv) == 2
     assert "needs --guidance mavlink" in capsys.readouterr().err
+
+
+@pytest.mark.e2e
+def test_mavproxy_shows_the_wind_each_searcher_reports(tmp_path):
+    gcs_port = free_udp_port()
+    fly = start_fly(tmp_path / "out", "--backend", "kinematic", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--speed",
+                    "120", "--episodes", "50", "--set", "weather.wind_speed_ms=12", "--set",
+                    "weather.wind_from_deg=250")
+    mavproxy = start_mavproxy(tmp_path, f"--master=udpin:127.0.0.1:{gcs_port}")
+    try:
+        console = Console(mavproxy)
+        console.expect(r"Detected vehicle 2:1 on link", timeout=30)
+        console.send("vehicle 2")
+        console.expect(r"Set vehicle 2")
+        for _ in range(10):  # WIND comes at 1 Hz
+            console.send("status WIND")
+            try:
+                found = console.expect(r"WIND \{direction : ([\d.]+), speed : ([\d.]+)", timeout=1.5)
+                break
+            except AssertionError:
+                continue
+        else:
+            raise AssertionError("MAVProxy never showed WIND")
+        assert float(found.group(1)) == pytest.approx(250.0, abs=0.01) and float(found.group(2)) == pytest.approx(12.0)
+    finally:
+        quit_mavproxy(mavproxy)
+        stop(fly)

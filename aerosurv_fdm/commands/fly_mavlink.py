@@ -103,7 +103,8 @@ def run_command(args: argparse.Namespace, mission: api.Mission, seed: int) -> tu
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
     )
-    opts = api.fly_options(args.guidance, args.gcs, args.speed, args.tlog, args.signing_key, args.pilot_link,
+    guidance = args.guidance or ("mavlink" if args.link_loss is not None else None)  # a lossy link is the pilot's
+    opts = api.fly_options(guidance, args.gcs, args.speed, args.tlog, args.signing_key, args.pilot_link,
                            args.link_loss or 0.0)
     policy = api.make_policy(args.policy, mission, greedy=args.greedy)
     quiet = getattr(args, "quiet", False)

@@ -247,6 +247,9 @@ class Pilot:
     def _mode(self, msg: Message, src: int) -> None:
         if src in self._searcher_ids and msg.get_srcComponent() == 1:
             self.modes[src] = msg.custom_mode
+            if msg.custom_mode == modes.GUIDED and (src, mav.CMD_DO_SET_MODE) in self.pending:
+                self.stats["mode_seen_in_heartbeat"] += 1  # the switch's ACK was lost, the switch was not
+                self._answered(self.pending[(src, mav.CMD_DO_SET_MODE)], mav.RESULT_ACCEPTED)
             if msg.custom_mode == modes.AUTO and src in self.held:
                 self.held.discard(src)  # the operator handed it back
                 log.info("pilot: %d is back in AUTO; flying it again", src)
@@ -277,6 +280,11 @@ class Pilot:
             self.stats["fallback_long"] += 1
             self._command(p)
             return
+        self._answered(p, result)
+
+    def _answered(self, p: Pending, result: int) -> None:
+        """The command `p` is answered with `result`: no more resends; what follows from the answer."""
+        sysid, command = p.sysid, p.command
         del self.pending[(sysid, command)]
         if result == mav.RESULT_TEMPORARILY_REJECTED:  # an operator holds it: back off, no retries
             self.held.add(sysid)
