@@ -179,6 +179,36 @@ def test_a_lossy_flight_flies_the_same_episodes_as_a_clean_one_when_no_command_i
     assert lossy["final_searcher_xy_km"] == clean["final_searcher_xy_km"]
 
 
+def test_whatever_the_pilot_gets_at_a_decision_time_before_an_episodes_first_leg_starts_with_the_last_end():
+    """A pilot that lost an episode's end must not decide the next one's first point with the old counters."""
+    clock = Clock()
+    _, fleet, _ = make_fleet(clock=clock)
+    fleet_end, pilot_end = link.memory_pair()
+    fleet.add_link("pilot", fleet_end)
+    draws = draw_episodes(rng(7, "episodes"), 2, 7)
+    dt_ms = round(fleet.flight.dt_s * 1000)
+    seen: list[list] = []
+
+    def at_decision(flight) -> None:
+        if fleet._last_end and flight.truth.t[0] <= 1:  # the reset's telemetry, then the first burst and leg
+            seen.extend([m for m in link.Parser().feed(d)] for d in pilot_end.recv())
+
+    def act() -> np.ndarray:
+        return np.zeros((1, 3), dtype=int)
+
+    fleet.on_decision = at_decision
+    fleet.fly_episode(draws.take(slice(0, 1)), 0, act, np.zeros(5))
+    pilot_end.recv()
+    clock.now += 5.0  # every stream is due as the next episode starts
+    fleet.fly_episode(draws.take(slice(1, 2)), 1, act, np.zeros(5))
+    at_points = [msgs for msgs in seen
+                 if any(m.get_type() == "GLOBAL_POSITION_INT" and m.time_boot_ms % dt_ms == 0 for m in msgs)]
+    assert len(at_points) >= 2  # the reset's streamed positions and the first decision burst
+    for msgs in at_points:
+        end = protocol.decode(msgs[0].text) if msgs[0].get_type() == "STATUSTEXT" else None
+        assert isinstance(end, protocol.EpisodeEnd) and end.episode == 0
+
+
 def test_commands_finally_lost_are_counted_and_the_run_goes_on():
     lossy = _flown((*FAST, "mavlink.retries=0", "mavlink.lockstep_timeout_s=0.1"), 0.6)
     assert len(lossy["outcomes"]) == EPISODES and "RUNNING" not in lossy["outcomes"]

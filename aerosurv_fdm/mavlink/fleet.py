@@ -12,7 +12,8 @@ Decision points: at each one the searchers send GLOBAL_POSITION_INT stamped with
 time (time_boot_ms = k * dt exactly), then the sentinel sends ADSB_VEHICLE, all in one datagram;
 telemetry inside a leg is stamped strictly before the next decision time, and an episode's end
 is announced by STATUSTEXT from every vehicle instead (protocol.py), so a pilot can recognise a decision from
-the traffic alone.
+the traffic alone. Over a lossy link a pilot's resend may come after the fleet flew on: a heading command
+tagged with another decision point is ACKed, not flown (lockstep.py).
 """
 
 from __future__ import annotations
@@ -196,6 +197,8 @@ class Fleet:
             due = port.streams.due(now)
             if due:
                 frames = [self._streamed(sysid, name, made) for sysid, name in due]
+                if port.name == "pilot" and self._starting():  # positions stamped at the first decision time
+                    frames = [*self._last_end, *frames]
                 port.transport.send(b"".join(frames))
         if self.tlog is not None:
             for frame in made.values():
@@ -217,11 +220,16 @@ class Fleet:
         frames.append(telemetry.adsb(self.sentinel.codec, self._target()))
         for v in self.searchers:
             v.boot_ms = time_ms
-        if self._last_end and self.flight.truth.t[0] == 0:  # a pilot that lost the end learns it before deciding
+        if self._starting():
             self._send(frames, [p for p in self.ports if p.name != "pilot"])
             self._to_pilot([*self._last_end, *frames])
         else:
             self._send(frames)
+
+    def _starting(self) -> bool:
+        """True before the first leg of every episode but the first: what the pilot gets then starts with the
+        last episode's end, so that a pilot that lost it learns it before deciding (with the right counters)."""
+        return bool(self._last_end) and self.flight.truth.t[0] == 0
 
     def _to_pilot(self, frames: list[bytes]) -> None:
         """A datagram for the pilot's link only, not logged: a repeat of what the tlog has."""

@@ -61,10 +61,10 @@ def link_summary(fleet: Fleet, pilot: Pilot | None, loss: float) -> dict[str, An
     `lost_commands` counts the searchers' decisions that never arrived (each held its course for that
     leg); the pilot's own counters (in-process only) say how often it resent and gave up.
     """
-    port = next(p for p in fleet.ports if p.name == "pilot")
+    port = next((p for p in fleet.ports if p.name == "pilot"), None)
     out: dict[str, Any] = {"loss": loss, "lost_commands": fleet.stats["missed_decisions"],
                            "stale_commands": fleet.stats["stale_commands"]}
-    if isinstance(port.transport, LossyTransport):
+    if port is not None and isinstance(port.transport, LossyTransport):
         out |= {"dropped": dict(port.transport.dropped), "passed": dict(port.transport.passed)}
     if pilot is not None:
         out |= {"resent": pilot.stats["resent"], "given_up": pilot.stats["no_ack"]}
