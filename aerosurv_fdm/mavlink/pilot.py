@@ -13,7 +13,7 @@ protocol has it), and falls back to COMMAND_LONG on UNSUPPORTED. A command still
 that is given up (counter `no_ack`): the searcher holds its course until the next decision point,
 and the run goes on. Each heading command carries its decision point's tag (lockstep.py), so a
 resend that arrives after the fleet flew on is not flown at the next point. An episode's end is
-taken once, whichever copy arrives (the fleet repeats it with the next episode's first positions).
+taken once, whichever copy arrives (the fleet repeats it until the next episode's first leg).
 
 The operator's word wins: a searcher in a mode the pilot did not set (RTL, LOITER, CIRCLE, ...)
 is left alone, and one that answers TEMPORARILY_REJECTED (an operator holds it) gets no more
@@ -185,7 +185,7 @@ class Pilot:
                                                  mav.STATE_ACTIVE, 3))
 
     def _resend(self, now: float) -> None:
-        """Resend each command overdue for its ACK; give up one resent `retries` times (it holds its course)."""
+        """Resend each command overdue for its ACK; give up on one resent `retries` times (it holds its course)."""
         for key, p in list(self.pending.items()):
             if now - p.sent_at < self.cfg.ack_timeout_s:
                 continue
