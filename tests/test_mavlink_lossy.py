@@ -47,11 +47,11 @@ def test_the_injector_drops_about_p_of_the_datagrams_each_way_and_repeats_at_a_s
         LossyTransport(link.memory_pair()[0], 1.0, 0)
 
 
-def _pilot(clock: Clock, retries: int = 2):
+def _pilot(clock: Clock, retries: int = 2, seed: int = 0):
     mission = mission_mod.loads("", "<test>", (f"mavlink.retries={retries}", "mavlink.ack_timeout_s=0.05"))
     ours, theirs = link.memory_pair()
     frame = LocalFrame(mission.jsbsim.ref_lat_deg, mission.jsbsim.ref_lon_deg)
-    return make_pilot(mission, PursuitPolicy(mission), ours, 0, None, frame, clock), theirs
+    return make_pilot(mission, PursuitPolicy(mission), ours, seed, None, frame, clock), theirs
 
 
 def _burst(theirs, time_ms: int) -> None:
@@ -157,6 +157,19 @@ def test_the_pilot_takes_an_episode_end_once_whichever_copy_arrives():
     theirs.send(link.Codec(10, 1).encode("STATUSTEXT", severity=6, text=end.encode(), id=0, chunk_seq=0))
     pilot.poll()
     assert pilot.outcomes == [end] and (pilot.episode, pilot.step) == (1, 2)
+
+
+def test_the_pilots_picture_carries_the_seed_episode_and_step_its_sensing_draws_from():
+    pilot, theirs = _pilot(Clock(), seed=9)
+    end = protocol.encode(protocol.EpisodeEnd(0, "ESCAPED", 4))
+    theirs.send(link.Codec(10, 1).encode("STATUSTEXT", severity=6, text=end.encode(), id=0, chunk_seq=0))
+    pictures = []
+    pilot.sentinel.observe = lambda truth: pictures.append(
+        (truth.seed, int(truth.episode_index[0]), int(truth.t[0]))) or np.zeros((1, 3, 7))
+    for k in (1, 2):
+        _burst(theirs, k * 360_000)
+        pilot.poll()
+    assert pictures == [(9, 1, 0), (9, 1, 1)]
 
 
 EPISODES = 4
