@@ -1,4 +1,5 @@
-"""Datagram links: UDP sockets on loopback (`udpin:`/`udpout:` strings, as MAVProxy writes them) and in-process pipes.
+"""Datagram links: UDP sockets on loopback (`udpin:`/`udpout:` strings, as MAVProxy writes them), in-process
+pipes, and a loss injector around either (`--link-loss`).
 
 Why datagrams: a MAVLink peer frames its own messages, so a link moves whole datagrams and knows
 nothing of MAVLink; the parser (parser.py) reads each datagram on its own.
