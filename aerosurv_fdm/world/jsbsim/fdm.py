@@ -26,6 +26,12 @@ AIRCRAFT_DIR = data_dir("aircraft")
 FT = 0.3048
 KT = 1852.0 / 3600.0
 SPOOL_UP_S = 2.0
+TURB_TUSTIN = 4  # atmosphere/turb-type: MIL-F-8785C, Tustin (bilinear) discretisation
+# weather.turbulence -> (MIL-F-8785C probability-of-exceedance index, wind at 20 ft AGL in fps): the spec's
+# light / moderate / severe (exceedance 1e-2 / 1e-3 / 1e-5, indexes 3 / 4 / 6; 15 / 30 / 45 kt at 20 ft). At the
+# cruise altitudes (3000-4000 m, above 2000 ft) JSBSim takes the gust intensity from the index alone: sigma
+# (MIL-F-8785C Fig. 7) 5.1 / 8.5 / 22.5 fps at 4000 m; the 20-ft wind only matters below 2000 ft (set anyway).
+MILSPEC = {"light": (3, 15.0 * KT / FT), "moderate": (4, 30.0 * KT / FT), "severe": (6, 45.0 * KT / FT)}
 
 jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on stdout (it would corrupt --json output)
 
@@ -152,6 +158,20 @@ class SearcherFdm:
         """Set the steady wind (the velocity the air moves with). Ramp it: a step can stall the aircraft."""
         self.exec["atmosphere/wind-north-fps"] = north_ms / FT
         self.exec["atmosphere/wind-east-fps"] = east_ms / FT
+
+    def set_turbulence(self, severity: int, w20_fps: float, seed: int) -> None:
+        """Fly in JSBSim's MIL-F-8785C turbulence (Dryden spectra, Tustin-discretised filters), seeded.
+
+        Why its own generator: `atmosphere/randomseed` gives this aircraft's winds a generator of their own,
+        so its gusts depend on nothing but `seed` (not on other models' draws). Set once, after the trim (the
+        trim would fly in it); writing the seed again restarts the sequence. `severity` is the
+        probability-of-exceedance index (sets the gust intensity above 2000 ft), `w20_fps` the wind at 20 ft
+        (sets it below 1000 ft).
+        """
+        self.exec["atmosphere/randomseed"] = seed
+        self.exec["atmosphere/turbulence/milspec/severity"] = severity
+        self.exec["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = w20_fps
+        self.exec["atmosphere/turb-type"] = TURB_TUSTIN
 
     def run(self, steps: int) -> None:
         """Advance `steps` JSBSim steps with the controls as they are."""

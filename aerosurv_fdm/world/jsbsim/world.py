@@ -35,6 +35,16 @@ For callers that fly the aircraft in smaller pieces (MAVLink GUIDED mode, live d
   * `on_sample`, if set, is called with the world after every sample (flight logs).
 While a step is open, `truth` shows the searchers where they are and the UFV at its last
 decision point (its next leg is known only when the step closes).
+
+Operating conditions (mission sections weather, comms, attrition; draws from `world/chance`):
+  * wind: each episode's steady wind (`wind_from: random` draws its direction per episode), ramped in
+    over a pre-roll before time 0; the autopilot holds ground track, so the aircraft crab.
+  * turbulence: JSBSim's MIL-F-8785C model at the severity of `fdm.MILSPEC`, on from the end of the trim;
+    each aircraft's gusts come from its own generator, seeded by `turbulence_seed(seed, episode, searcher)`,
+    so an episode flies the same gusts alone, in a batch or on another worker.
+  * command loss: a lost command turns the searcher by 0 for the step (it holds its commanded heading).
+  * attrition: at the first step start at or after its loss time a searcher is lost (`Truth.searcher_alive`
+    False): its aircraft is no longer flown (its position and track freeze) and its actions are ignored.
 """
 
 from __future__ import annotations
@@ -47,11 +57,11 @@ import numpy as np
 
 from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
 from aerosurv_fdm.mission import MissionError
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import chance, physics
 from aerosurv_fdm.world.base import Episodes, Truth
-from aerosurv_fdm.world.episodes import initial_truth, searcher_start
+from aerosurv_fdm.world.episodes import counter_uniform, initial_truth, searcher_start, stream_key
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
-from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
+from aerosurv_fdm.world.jsbsim.fdm import MILSPEC, AircraftSpec, SearcherFdm
 from aerosurv_fdm.world.params import physics_params
 
 if TYPE_CHECKING:
@@ -60,6 +70,15 @@ if TYPE_CHECKING:
 
 STEER_S = 10.0  # north-rotation update of the course commands: < 0.01 deg change in 10 s of flight
 WIND_RAMP_S = 60  # a wind step of ~15 m/s upsets the aircraft; it is ramped in over this pre-roll
+TURBULENCE = stream_key("turbulence")
+SEED_SLOT = 1 << 40  # the "turbulence" stream's step slot for JSBSim seeds: beyond any step the kinematic draws use
+
+
+def turbulence_seed(seed: int, index: int, i: int) -> int:
+    """The JSBSim random seed of searcher i's aircraft in episode `index` of a run with root `seed`: a draw of
+    the "turbulence" stream mapped onto 1 .. 2^31 - 2 (JSBSim's engine takes its seed mod 2^31 - 1, 0 as 1)."""
+    u = counter_uniform(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), TURBULENCE, index, SEED_SLOT, i)
+    return 1 + int(u * (2**31 - 2))
 
 
 def _ratio(num: float, den: float, what: str) -> int:
@@ -87,11 +106,10 @@ class JsbsimWorld:
         self.ap_every = _ratio(cfg.rate_hz, cfg.autopilot_hz, "rate_hz / autopilot_hz")
         self.ap_per_sample = _ratio(cfg.autopilot_hz, cfg.detection_hz, "autopilot_hz / detection_hz")
         self.tas_ms = mission.searchers.speed_kmh / 3.6
-        weather = mission.weather
-        wind_to = math.radians(weather.wind_from_deg) + math.pi
-        self.wind_ne = (weather.wind_speed_ms * math.cos(wind_to), weather.wind_speed_ms * math.sin(wind_to))
+        self.weather, self.command_loss = mission.weather, mission.comms.command_loss
+        self.loss_rate_per_step = mission.attrition.rate_per_h * mission.dt_h
         self.steer_every = max(1, round(STEER_S / self.sample_s))
-        self.wind_ramp_s = WIND_RAMP_S if weather.wind_speed_ms > 0.0 else 0.0
+        self.wind_ramp_s = WIND_RAMP_S if self.weather.wind_speed_ms > 0.0 else 0.0
         self.truth: Truth | None = None
         self.on_sample: Callable[[JsbsimWorld], None] | None = None  # called after every sample (logging)
 
@@ -107,12 +125,19 @@ class JsbsimWorld:
         lat, lon = self.frame.to_geodetic(xy[:, 0], xy[:, 1])
         course = self.frame.true_course_deg(self.start_heading, lat, lon)
         self.heading_cmd = np.repeat(self.start_heading[None], b, axis=0)
+        self.wind_ne = self._winds(episodes)
+        self.loss_t = (chance.loss_times(episodes.seed, episodes.index, n, self.loss_rate_per_step)
+                       if self.loss_rate_per_step > 0.0 else None)
         self.fdms: list[list[SearcherFdm]] = []
         self.pilots: list[list[Autopilot]] = []
         for e in range(b):
             tag = (f"episode {e} (entry {math.degrees(episodes.entry_angle[e]):.3f} deg, "
                    f"dest {math.degrees(episodes.dest_angle[e]):.3f} deg)")
             row = [self._searcher(f"searcher {i} of {tag}", lat[i], lon[i], course[i]) for i in range(n)]
+            if self.weather.turbulence != "none":
+                severity, w20_fps = MILSPEC[self.weather.turbulence]
+                for i, fdm in enumerate(row):
+                    fdm.set_turbulence(severity, w20_fps, turbulence_seed(episodes.seed, int(episodes.index[e]), i))
             self.fdms.append(row)
             self.pilots.append([self._autopilot(f) for f in row])
         self.time_s = 0.0
@@ -123,10 +148,17 @@ class JsbsimWorld:
         return self.truth
 
     def step(self, actions: np.ndarray) -> Truth:
-        """Turn every running searcher by its action's delta, then fly to the end of the step."""
+        """Turn every running, living searcher by its action's delta (0 if its command is lost), then fly to
+        the end of the step."""
         tr = self.truth
         run = tr.running
-        self.heading_cmd[run] = wrap_pi(self.heading_cmd[run] + self.deltas[np.asarray(actions)[run]])
+        turn = np.zeros(tr.searcher_heading.shape)
+        turn[run] = self.deltas[np.asarray(actions)[run]]
+        if self.command_loss > 0.0:
+            lost = chance.lost_commands(tr.seed, tr.episode_index, tr.t, turn.shape[1], self.command_loss)
+            turn[lost] = 0.0
+        move = run[:, None] & tr.searcher_alive
+        self.heading_cmd[move] = wrap_pi(self.heading_cmd[move] + turn[move])
         self._sense()
         self.advance((self.samples_per_step - self.sample_k) * self.sample_s)
         return tr
@@ -200,21 +232,31 @@ class JsbsimWorld:
                 for pilot, c in zip(self.pilots[e], course):
                     pilot.set_course(float(c))
 
+    def _winds(self, episodes: Episodes) -> list[tuple[float, float]]:
+        """Each episode's steady wind (north, east) m/s: where it blows to, from the episode's direction."""
+        speed = self.weather.wind_speed_ms
+        wind_to = [float(f) + math.pi for f in chance.wind_from_rad(self.weather, episodes.seed, episodes.index)]
+        return [(speed * math.cos(to), speed * math.sin(to)) for to in wind_to]
+
     def _ramp_wind(self) -> None:
         """Pre-roll: the aircraft start `wind_ramp_s` up-track of their start points and fly there while
         the wind ramps from zero, so that episode time 0 finds them at their start, settled in the wind."""
         steps = round(self.wind_ramp_s / self.sample_s)
         for k in range(1, steps + 1):
-            for fdm in (f for row in self.fdms for f in row):
-                fdm.set_wind(self.wind_ne[0] * k / steps, self.wind_ne[1] * k / steps)
+            for (north, east), row in zip(self.wind_ne, self.fdms):
+                for fdm in row:
+                    fdm.set_wind(north * k / steps, east * k / steps)
             self._fly_sample()
             self._sense()
 
     def _fly_sample(self) -> None:
         """One sample period of flight for every running aircraft, then the guards."""
         every, cycles = self.ap_every, self.ap_per_sample
+        alive = self.truth.searcher_alive
         for e in np.flatnonzero(self.truth.running):
-            for fdm, pilot in zip(self.fdms[e], self.pilots[e]):
+            for i, (fdm, pilot) in enumerate(zip(self.fdms[e], self.pilots[e])):
+                if not alive[e, i]:
+                    continue  # a lost searcher's aircraft is no longer flown: it stays where it was lost
                 run, update = fdm.exec.run, pilot.update
                 for _ in range(cycles):
                     update()
@@ -223,6 +265,10 @@ class JsbsimWorld:
                 fdm.check()
 
     def _open_step(self) -> None:
+        """A new decision step: the searchers whose loss time has come are lost (attrition)."""
+        if self.loss_t is not None:
+            tr = self.truth
+            tr.searcher_alive &= ~(tr.running[:, None] & (tr.t[:, None] >= self.loss_t))
         self.sample_k = 0
         self.track = [self.truth.searcher_xy.copy()]
 
