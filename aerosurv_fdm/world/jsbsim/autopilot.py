@@ -18,6 +18,12 @@ Python at their own rate (jsbsim.autopilot_hz, default 10 Hz) on cached property
 It holds ground track (flight-path/psi-gt-rad), not body heading: ground track is what the
 kinematic plane model means, it is right in wind, and heading hold at this gain limit-cycles
 on the Dutch roll. The elevator adds to the trim's pitch-trim command, which stays in place.
+
+In turbulence (`speed_priority`, set by the world when weather.turbulence is not none) two limits keep
+the aircraft flying instead of chasing every vertical gust: the pitch command stays within `theta_band`
+of the trim's pitch (chasing a 10 m/s downdraft with the climb-rate loop pitched the OV10 into a deep
+stall in severe turbulence), and when the airspeed falls `slow_margin` below the command the aircraft
+trades height for speed. In calm air neither runs, so calm flights are exactly as before.
 """
 
 from __future__ import annotations
@@ -50,6 +56,9 @@ class Gains:
     kp_tas: float = 0.05  # throttle per m/s
     ki_tas: float = 0.01
     int_limit: float = 0.3  # most any integral term may add to its output (norm or rad)
+    slow_margin: float = 5.0  # m/s below the commanded airspeed at which speed takes priority over height
+    k_slow: float = 1.0  # descent rate commanded per m/s of airspeed lost beyond that margin, 1/s
+    theta_band: float = 0.09  # rad: in gusts the pitch command stays within this of the trim's pitch
 
 
 def _clip(x: float, limit: float) -> float:
@@ -69,8 +78,9 @@ class Autopilot:
         bank_limit_deg: float,
         bank_slew_deg_s: float,
         gains: Gains | None = None,
+        speed_priority: bool = False,
     ) -> None:
-        self.fdm, self.dt, self.g = fdm, dt, gains or Gains()
+        self.fdm, self.dt, self.g, self.speed_priority = fdm, dt, gains or Gains(), speed_priority
         self.alt_ft_cmd, self.tas_fps_cmd = alt_m / FT, tas_ms / FT
         self.bank_limit = math.radians(bank_limit_deg)
         self.bank_step = math.radians(bank_slew_deg_s) * dt
@@ -99,15 +109,19 @@ class Autopilot:
         p.rudder.set_double_value(_clip(trim.rudder - g.k_beta * p.beta.get_double_value(), 1.0))
 
         hdot_cmd = _clip(g.k_alt * (self.alt_ft_cmd - p.h_sl_ft.get_double_value()) * FT, g.hdot_max)
+        e_tas = (self.tas_fps_cmd - p.vt_fps.get_double_value()) * FT
+        if self.speed_priority and e_tas > g.slow_margin:
+            hdot_cmd = min(hdot_cmd, -g.k_slow * (e_tas - g.slow_margin))
         e_hdot = hdot_cmd - p.hdot_fps.get_double_value() * FT
         self.i_hdot = _clip(self.i_hdot + g.ki_hdot * e_hdot * dt, g.int_limit)
         theta_cmd = trim.theta + g.kp_hdot * e_hdot + self.i_hdot
+        if self.speed_priority:
+            theta_cmd = trim.theta + _clip(theta_cmd - trim.theta, g.theta_band)
         e_theta = theta_cmd - p.theta.get_double_value()
         self.i_theta = _clip(self.i_theta + g.ki_theta * e_theta * dt, g.int_limit)
         elevator = -(g.kp_theta * e_theta + self.i_theta) + g.kq * p.q.get_double_value()
         p.elevator.set_double_value(_clip(elevator, 1.0))
 
-        e_tas = (self.tas_fps_cmd - p.vt_fps.get_double_value()) * FT
         self.i_tas = _clip(self.i_tas + g.ki_tas * e_tas * dt, g.int_limit)
         throttle = min(1.0, max(0.0, trim.throttle + g.kp_tas * e_tas + self.i_tas))
         for node in p.throttles:

@@ -119,6 +119,7 @@ class SearcherFdm:
         tas_ms: float,
     ) -> None:
         self.spec, self.label = spec, label
+        self.gusty = False  # set_turbulence: the stall guard then reads the speed through the steady air
         fdm = jsbsim.FGFDMExec(None)  # None: the jsbsim package's own data dir
         fdm.set_debug_level(0)
         fdm.set_dt(1.0 / rate_hz)  # before load_model, or the FCS components keep the 1/120 default
@@ -172,6 +173,7 @@ class SearcherFdm:
         self.exec["atmosphere/turbulence/milspec/severity"] = severity
         self.exec["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = w20_fps
         self.exec["atmosphere/turb-type"] = TURB_TUSTIN
+        self.gusty = True
 
     def run(self, steps: int) -> None:
         """Advance `steps` JSBSim steps with the controls as they are."""
@@ -198,10 +200,23 @@ class SearcherFdm:
             "engines_running": float(sum(n.get_double_value() > 0.0 for n in p.running)),
         }
 
+    def _steady_air_fps(self) -> float:
+        """The speed through the steady air mass (ground velocity minus the steady wind), fps.
+
+        Why: in turbulence the true airspeed dips for seconds in every headwind-to-tailwind gust while the
+        wing flies on; the stall guard asks whether the aircraft itself has slowed below flying speed.
+        """
+        x = self.exec
+        return math.sqrt((x["velocities/v-north-fps"] - x["atmosphere/wind-north-fps"]) ** 2
+                         + (x["velocities/v-east-fps"] - x["atmosphere/wind-east-fps"]) ** 2
+                         + (x["velocities/v-down-fps"] - x["atmosphere/wind-down-fps"]) ** 2)
+
     def check(self) -> None:
         """Raise a FlightError if the aircraft is crashed, stalled, engine-out or NaN."""
         p = self.props
         agl_ft, vt_fps = p.h_agl_ft.get_double_value(), p.vt_fps.get_double_value()
+        if self.gusty:
+            vt_fps = self._steady_air_fps()
         what = None
         if math.isnan(agl_ft) or math.isnan(vt_fps) or math.isnan(p.track.get_double_value()):
             what = "NaN in the flight state"

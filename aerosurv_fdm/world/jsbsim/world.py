@@ -215,7 +215,8 @@ class JsbsimWorld:
     def _autopilot(self, fdm: SearcherFdm) -> Autopilot:
         cfg = self.cfg
         return Autopilot(fdm, dt=self.ap_every / cfg.rate_hz, alt_m=cfg.altitude_m, tas_ms=self.tas_ms,
-                         bank_limit_deg=cfg.bank_limit_deg, bank_slew_deg_s=cfg.bank_slew_deg_s)
+                         bank_limit_deg=cfg.bank_limit_deg, bank_slew_deg_s=cfg.bank_slew_deg_s,
+                         speed_priority=self.weather.turbulence != "none")
 
     def _sense(self, steer: bool = True) -> None:
         """Read every running aircraft's position into the truth (plane km); with `steer` also its track
