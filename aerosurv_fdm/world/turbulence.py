@@ -1,8 +1,16 @@
 """Turbulence in the kinematic world: seeded per-step perturbations of each searcher's flown leg.
 
-Why: JSBSim flies its own MIL-spec turbulence model; the kinematic world (the training backend) cannot,
-so it draws perturbations whose statistics are fitted to what the JSBSim aircraft fly at each severity.
-PROVISIONAL: the values below are placeholders until the fit (tools/fit_turbulence.py) writes them.
+Why: JSBSim flies its own MIL-F-8785C turbulence model (world/jsbsim/fdm.MILSPEC: light / moderate / severe
+are the spec's exceedance probabilities 1e-2 / 1e-3 / 1e-5); the kinematic world (the training backend)
+cannot, so it draws perturbations whose statistics are fitted to what the JSBSim aircraft fly at each
+severity. STATS is written by
+
+    .venv/bin/python tools/fit_turbulence.py --write      (defaults: --episodes 8 --steps 10 --seed 1)
+
+which flies flight-cond2's aircraft (OV10, 4000 m, 300 km/h) through a fixed mix of straight and 45/90 deg
+turning decision steps in calm air and at each severity, and takes, per step and searcher, the RMS of the
+turbulent leg minus the calm leg on the same command: along and across the commanded heading (km) and the
+ground track at the step's end (deg). The tool prints the table (mean, straight and turning legs apart).
 """
 
 from __future__ import annotations
