@@ -11,6 +11,9 @@ which flies flight-cond2's aircraft (OV10, 4000 m, 300 km/h) through a fixed mix
 turning decision steps in calm air and at each severity, and takes, per step and searcher, the RMS of the
 turbulent leg minus the calm leg on the same command: along and across the commanded heading (km) and the
 ground track at the step's end (deg). The tool prints the table (mean, straight and turning legs apart).
+Fitted (240 legs per level; severe 183, 3 of its 8 episodes ended by the stall guard): the along-track error
+is mostly a shortfall (mean -0.04 / -0.20 / -1.38 km per step: in gusts the aircraft fly slower than
+commanded, severe at full throttle), which these zero-mean sigmas carry only as spread.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ class TurbulenceStats(NamedTuple):
 
 STATS = {
     "none": TurbulenceStats(0.0, 0.0, 0.0),
-    "light": TurbulenceStats(0.0, 0.0, 0.0),
-    "moderate": TurbulenceStats(0.0, 0.0, 0.0),
-    "severe": TurbulenceStats(0.0, 0.0, 0.0),
+    "light": TurbulenceStats(0.107, 0.03, 0.094),
+    "moderate": TurbulenceStats(0.273, 0.045, 0.163),
+    "severe": TurbulenceStats(1.499, 0.1, 0.533),
 }
