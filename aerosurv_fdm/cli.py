@@ -9,7 +9,7 @@ import sys
 from aerosurv_fdm import compiled
 from aerosurv_fdm.errors import AerosurvError, Interrupted, user_error
 
-COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay", "export")
+COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay", "export", "policies")
 
 
 def build_parser() -> argparse.ArgumentParser:

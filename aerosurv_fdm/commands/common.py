@@ -86,7 +86,8 @@ def add_mission_argument(p: argparse.ArgumentParser, optional: bool = False) -> 
 def add_policy_options(p: argparse.ArgumentParser) -> None:
     """--policy and --greedy: the policy a command runs."""
     p.add_argument("--policy", required=True,
-                   help="random | pursuit | intercept | encircle | RUN_DIR | CHECKPOINT | module:Name (baselines.md)")
+                   help="random | pursuit | intercept | encircle | pretrained:NAME (aerosurv policies) | RUN_DIR | "
+                   "CHECKPOINT | module:Name (baselines.md)")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
 
 
