@@ -27,6 +27,7 @@ def row(shipped: Team) -> dict[str, Any]:
     card, ev = shipped.card, shipped.card["evaluation"]
     return {"policy": f"{PREFIX}{shipped.name}", "mission": card["mission"], "command": card["command"],
             "commit": card["commit"], "training_wall_s": card["training"]["wall_s"],
+            "training_cpu_s": card["training"]["cpu_s"],
             "training_episodes": card["training"]["episodes"], "eval_seed": ev["seed"], "eval_episodes": ev["episodes"],
             **{f"{k}_rate": ev[k]["rate"] for k in ("success", "reached", "escaped", "timeout", "flight_error")},
             "success_wilson95": ev["success"]["wilson95"], "mean_steps_to_detection": ev["mean_steps_to_detection"]}
@@ -43,7 +44,8 @@ def table(rows: list[dict[str, Any]]) -> str:
               f"{100 * r['success_wilson95'][1]:.1f}]",
               *(f"{100 * r[k]:.2f}" for k in ("reached_rate", "escaped_rate", "timeout_rate")),
               f"{r['eval_episodes']} eps, seed {r['eval_seed']}",
-              f"{r['training_episodes']:,} eps in {r['training_wall_s'] / 60:.1f} min", r["commit"][:10], r["command"])
+              f"{r['training_episodes']:,} eps, {r['training_wall_s'] / 60:.1f} min wall / "
+              f"{r['training_cpu_s'] / 60:.1f} min CPU", r["commit"][:10], r["command"])
              for r in rows]
     widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(heads)]
     lines = ["  ".join(f"{c:<{w}}" for c, w in zip(line, widths)).rstrip() for line in [heads, *cells]]
