@@ -21,7 +21,7 @@ from aerosurv_fdm.policies.pretrained import PREFIX, root, team, teams
 pytest.importorskip("torch")
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ("quickstart",)
+SHIPPED = ("quickstart", "flight-cond2", "paper-calibrated-cond2")
 
 
 def test_the_teams_the_issue_asks_for_are_shipped_under_5_mb():
