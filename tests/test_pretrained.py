@@ -69,6 +69,14 @@ def test_every_team_plays_in_the_cli(capsys):
         assert json_tail(capsys.readouterr().out)["episodes"] == 100
 
 
+
+def test_a_team_flies(tmp_path, capsys):
+    assert main(["fly", "quickstart", "--policy", "pretrained:quickstart", "--backend", "kinematic", "--episodes", "1",
+                 "--out", str(tmp_path), "--json", "--quiet"]) == 0
+    flown = json_tail(capsys.readouterr().out)
+    assert flown["policy"] == "pretrained:quickstart" and len(flown["episodes"]) == 1
+
+
 def test_a_team_plays_in_the_env_from_its_observations():
     """The PettingZoo env's observations are the states a policy acts on: a whole episode, greedily."""
     from aerosurv_fdm.env import parallel_env

@@ -66,7 +66,8 @@ def make_world(mission: Mission, backend: str = "kinematic", radius_km: float | 
 
 
 def make_policy(spec: str | Path, mission: Mission, greedy: bool = False) -> Policy:
-    """'random', 'pursuit', 'intercept', or a trained run folder or checkpoint (PSw/EV or MAPPO)."""
+    """'random', 'pursuit', 'intercept', 'encircle', 'pretrained:NAME' (a shipped team), a trained run folder or
+    checkpoint (PSw/EV or MAPPO), or a user's 'module:Name' (policies.resolve)."""
     from aerosurv_fdm.policies.resolve import make_policy as make
 
     return make(str(spec), mission, greedy=greedy)
