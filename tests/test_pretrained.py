@@ -157,13 +157,13 @@ def test_the_card_command_retrains_the_same_mission(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_the_card_command_with_a_short_budget_moves_toward_the_card(tmp_path, capsys):
-    """A third of the budget of the card's command already lifts the team clearly above random
-    (random 1 %, the card 28 % on quickstart), on the card's held-out episodes."""
-    card = team("quickstart").card
-    assert main(_card_command("quickstart", tmp_path / "run", "--episodes", "65536")) == 0
+    """A tenth of the budget of the card's command already lifts the team clearly above random
+    (random 27 %, the card 68 % on flight-cond2), on the card's held-out episodes."""
+    card = team("flight-cond2").card
+    assert main(_card_command("flight-cond2", tmp_path / "run", "--episodes", "20480")) == 0
     capsys.readouterr()
-    mission = api.load_mission("quickstart")
-    seed, n = card["evaluation"]["seed"], 2000
+    mission = api.load_mission("flight-cond2")
+    seed, n = card["evaluation"]["seed"], 1000
     short = api.evaluate_policy(mission, str(tmp_path / "run"), episodes=n, seed=seed, greedy=True).success_rate
     rand = api.evaluate_policy(mission, "random", episodes=n, seed=seed).success_rate
-    assert short > rand + 0.03 and short < card["evaluation"]["success"]["rate"] + 0.05
+    assert rand + 0.05 < short < card["evaluation"]["success"]["rate"] + 0.05
