@@ -44,3 +44,4 @@ training:
   episodes: 200000
   seed: 1
   machine: 2 cores shared with other jobs; one torch thread (the trainer's own)
+note: training seed 1 is the first and only seed tried for this team; the code was exported from the commit above and trained with the mission's own settings (mappo.episodes 200000), one team at a time
