@@ -9,7 +9,8 @@ import sys
 from aerosurv_fdm import compiled
 from aerosurv_fdm.errors import AerosurvError, Interrupted, user_error
 
-COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay", "export", "bench")
+COMMANDS = ("run", "check", "evaluate", "train", "sweep", "fly", "pilot", "keygen", "replay", "export", "bench",
+            "policies")
 
 
 def build_parser() -> argparse.ArgumentParser:
