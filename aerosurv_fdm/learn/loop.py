@@ -21,7 +21,7 @@ from aerosurv_fdm.learn.psev import PsevRates, TableArrays, update_episode
 from aerosurv_fdm.learn.rbf import RbfShape, Scratch, action_weights, cell_index, neighbours
 from aerosurv_fdm.sentinel import observe_into
 from aerosurv_fdm.world import physics, rules
-from aerosurv_fdm.world.params import PhysicsParams
+from aerosurv_fdm.world.params import EpisodeConditions, PhysicsParams
 
 
 class WorldArrays(NamedTuple):
@@ -34,12 +34,13 @@ class WorldArrays(NamedTuple):
     dest: np.ndarray  # (B, 2) UFV destination
     t: np.ndarray  # (B,) decision steps taken
     outcome: np.ndarray  # (B,) physics.RUNNING until the episode ends
+    cond: EpisodeConditions  # the episodes' wind, seeds and alive flags (the world's `conditions`)
 
     @classmethod
-    def of(cls, truth: Any) -> WorldArrays:
-        """The arrays of a world's `Truth` (shared, not copied)."""
+    def of(cls, truth: Any, cond: EpisodeConditions) -> WorldArrays:
+        """The arrays of a world's `Truth` and conditions (shared, not copied)."""
         return cls(truth.searcher_xy, truth.searcher_heading, truth.ufv_xy, truth.ufv_heading, truth.dest_xy,
-                   truth.t, truth.outcome)
+                   truth.t, truth.outcome, cond)
 
 
 class Scene(NamedTuple):
@@ -83,7 +84,7 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
     as needed and are returned with the number of records: (log_s, log_a, log_step, count).
     """
     w = tables.w
-    sxy, sh, uxy, uh, dest, t, outcome = world
+    sxy, sh, uxy, uh, dest, t, outcome, cond = world
     temps, uniforms = draws.temps, draws.uniforms
     k_inputs, centres, r_cut, sigma, box = grid.inputs, grid.centres, grid.r_cut, grid.sigma, grid.box
     idx_a, d2_a, idx_b, d2_b, diffs = scratch
@@ -127,8 +128,9 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
                 starts[tau, i] = used
                 counts[tau, i] = cnt
                 used += cnt
+            one = EpisodeConditions(cond.seed, cond.index[e:e + 1], cond.wind[e:e + 1], cond.alive[e:e + 1])
             physics.step(sxy[e:e + 1], sh[e:e + 1], act, scene.deltas, uxy[e:e + 1], uh[e:e + 1],
-                         dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], scene.params)
+                         dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], scene.params, one)
             tau += 1
         rules.rewards(sxy[e:e + 1], uxy[e:e + 1], outcome[e:e + 1], scene.reward_r, scene.diameter, rew)
         update_episode(tables, tau, actions, cells, starts, counts, idx, phi, rew[0], rates, steps)

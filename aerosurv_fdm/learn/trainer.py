@@ -126,8 +126,9 @@ class Trainer:
                 tables.reset_expected()
             t0 = time.perf_counter()
             with self.folder.block():  # Ctrl-C between chunks, never inside numba's boxing of the result
-                log_s, log_a, log_step, logged = train_chunk(tables.arrays(), WorldArrays.of(truth), scene, draws,
-                                                             shape, rates, scratch, log)
+                arrays = WorldArrays.of(truth, world.conditions)
+                log_s, log_a, log_step, logged = train_chunk(tables.arrays(), arrays, scene, draws, shape, rates,
+                                                             scratch, log)
             tables.record(log_s[:logged], log_a[:logged], log_step[:logged])
             log = UpdateLogBuffers(log_s, log_a, log_step)
             block.add(truth.t, truth.outcome, time.perf_counter() - t0)

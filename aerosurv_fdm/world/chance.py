@@ -21,7 +21,8 @@ from aerosurv_fdm.world.episodes import counter_uniform, stream_key
 if TYPE_CHECKING:
     from aerosurv_fdm.conditions import WeatherConfig
 
-WEATHER, DETECTION, COMMS, ATTRITION = (stream_key(s) for s in ("weather", "detection", "comms", "attrition"))
+WEATHER, DETECTION, COMMS, ATTRITION, TURBULENCE = (
+    stream_key(s) for s in ("weather", "detection", "comms", "attrition", "turbulence"))
 
 
 @numba.njit(cache=True)
@@ -43,6 +44,21 @@ def loss_time_steps(seed: np.uint64, index: int, i: int, rate_per_step: float) -
     if rate_per_step <= 0.0:
         return math.inf
     return -math.log1p(-counter_uniform(seed, ATTRITION, index, 0, i)) / rate_per_step
+
+
+@numba.njit(cache=True)
+def _normal_pair(seed: np.uint64, index: int, t: int, item: int) -> tuple:
+    """Two independent standard normals (Box-Muller) from the turbulence stream's items `item`, `item + 1`."""
+    r = math.sqrt(-2.0 * math.log1p(-counter_uniform(seed, TURBULENCE, index, t, item)))
+    a = 2.0 * math.pi * counter_uniform(seed, TURBULENCE, index, t, item + 1)
+    return r * math.cos(a), r * math.sin(a)
+
+
+@numba.njit(cache=True)
+def turbulence_normals(seed: np.uint64, index: int, t: int, i: int) -> tuple:
+    """Searcher i's three standard normals of step t (along, cross, track), from items 4i .. 4i + 3."""
+    along, cross = _normal_pair(seed, index, t, 4 * i)
+    return along, cross, _normal_pair(seed, index, t, 4 * i + 2)[0]
 
 
 def lost_commands(seed: int, index: np.ndarray, t: np.ndarray, n: int, loss: float) -> np.ndarray:

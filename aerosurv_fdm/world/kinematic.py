@@ -9,7 +9,7 @@ import numpy as np
 from aerosurv_fdm.world import physics, rules
 from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
-from aerosurv_fdm.world.params import physics_params
+from aerosurv_fdm.world.params import EpisodeConditions, episode_conditions, physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -29,9 +29,11 @@ class KinematicWorld:
         self.deltas = np.radians(np.asarray(mission.actions.deltas_deg, dtype=float))
         self.start_xy, self.start_heading = searcher_start(mission)
         self.truth: Truth | None = None
+        self.conditions: EpisodeConditions | None = None  # of the batch reset last (wind, alive, seeds)
 
     def reset(self, episodes: Episodes) -> Truth:
         self.truth = initial_truth(episodes, self.start_xy, self.start_heading, self.radius_km)
+        self.conditions = episode_conditions(self.mission, self.truth)
         return self.truth
 
     def step(self, actions: np.ndarray) -> Truth:
@@ -51,13 +53,13 @@ class KinematicWorld:
         c = np.ascontiguousarray
         physics.step_flown(c(track_t, dtype=float), c(track_xy, dtype=float), c(track_n, dtype=np.int64),
                            c(heading_end, dtype=float), tr.searcher_xy, tr.searcher_heading, tr.ufv_xy,
-                           tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params)
+                           tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params, self.conditions)
         return tr
 
     def _step(self, actions: np.ndarray, deltas: np.ndarray) -> Truth:
         tr = self.truth
         physics.step(tr.searcher_xy, tr.searcher_heading, actions, deltas, tr.ufv_xy, tr.ufv_heading, tr.dest_xy,
-                     tr.t, tr.outcome, self.params)
+                     tr.t, tr.outcome, self.params, self.conditions)
         return tr
 
     def rewards(self) -> np.ndarray:

@@ -8,12 +8,18 @@ Units: km per decision step for the steps, km for distances, decision steps for 
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, NamedTuple
 
+import numpy as np
+
 from aerosurv_fdm.turns import turn_radius_km
+from aerosurv_fdm.world import turbulence
+from aerosurv_fdm.world.chance import wind_velocity_ms
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
+    from aerosurv_fdm.world.base import Truth
 
 
 class PhysicsParams(NamedTuple):
@@ -41,6 +47,16 @@ class PhysicsParams(NamedTuple):
     turn_arc: bool  # arc turn model (else the paper's instant turn)
     turn_radius: float  # arc turn radius, km
     turn_delay: float  # arc turn roll-in distance, km
+    # operating conditions (conditions.py); each is off at its neutral value, and the kernels then run the
+    # still-air arithmetic unchanged (they branch on these, never add a zero)
+    windy: bool  # a steady wind blows (EpisodeConditions.wind): searchers and UFV hold ground tracks at airspeed
+    turbulent: bool  # the searchers' leg ends are perturbed (the sigmas below)
+    turb_along: float  # 1-sigma error of the distance flown along the track, km per step
+    turb_cross: float  # 1-sigma error across the track at the leg's end, km
+    turb_track: float  # 1-sigma error of the ground track at the leg's end, rad
+    searcher_pd: float  # probability that a searcher whose range fell within `detect` detects
+    command_loss: float  # probability that a searcher's command for a step is lost (it turns 0)
+    attrition: float  # searcher loss rate per decision step (0: none)
 
 
 def physics_params(mission: Mission, radius_km: float | None = None) -> PhysicsParams:
@@ -64,4 +80,39 @@ def physics_params(mission: Mission, radius_km: float | None = None) -> PhysicsP
         turn_arc=s.turn == "arc",
         turn_radius=float(turn_radius_km(s.speed_kmh / 3.6, s.turn_bank_deg)),
         turn_delay=float(s.speed_kmh * s.turn_delay_s / 3600.0),
+        **_conditions(mission),
     )
+
+
+def _conditions(mission: Mission) -> dict:
+    """The PhysicsParams fields of the mission's weather, sensing, comms and attrition sections."""
+    stats = turbulence.STATS[mission.weather.turbulence]
+    return {"windy": mission.weather.wind_speed_ms > 0.0,
+            "turbulent": stats.along_km > 0.0 or stats.cross_km > 0.0 or stats.track_deg > 0.0,
+            "turb_along": float(stats.along_km), "turb_cross": float(stats.cross_km),
+            "turb_track": math.radians(stats.track_deg), "searcher_pd": float(mission.sensing.searcher_pd),
+            "command_loss": float(mission.comms.command_loss),
+            "attrition": float(mission.attrition.rate_per_h * mission.dt_h)}
+
+
+class EpisodeConditions(NamedTuple):
+    """What the step kernels need of each episode's conditions, beside the `Truth` arrays they advance.
+
+    Why a record: the kernels key every chance on (seed, episode number, step, searcher), and the wind
+    differs per episode (`weather.wind_from: random`); `alive` is the truth's own array, updated in place.
+    """
+
+    seed: np.uint64  # the run's root seed (Truth.seed)
+    index: np.ndarray  # (B,) int64 episode numbers (Truth.episode_index)
+    wind: np.ndarray  # (B, 2) the air's displacement per decision step, km (east, north)
+    alive: np.ndarray  # (B, n) bool, Truth.searcher_alive (shared, not copied)
+
+
+def episode_conditions(mission: Mission, truth: Truth) -> EpisodeConditions:
+    """The conditions of a freshly reset batch: the wind of each episode (chance.wind_velocity_ms) in km
+    per decision step, and the truth's seed, episode numbers and alive flags."""
+    km_per_step = 3.6 * mission.dt_h  # m/s -> km per decision step
+    wind = wind_velocity_ms(mission.weather, truth.seed, truth.episode_index) * km_per_step
+    return EpisodeConditions(np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF),
+                             np.ascontiguousarray(truth.episode_index, dtype=np.int64),
+                             np.ascontiguousarray(wind, dtype=float), truth.searcher_alive)

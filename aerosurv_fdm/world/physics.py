@@ -6,7 +6,16 @@ The batched `KinematicWorld` calls it with thousands of episodes at once, the le
 compiled training loop with a batch of one, and `JsbsimWorld` with the tracks its aircraft flew
 (`step_flown`), so every backend and learner applies the same step rule.
 
-Every kernel takes the mission's physics as a `PhysicsParams` record (`params.physics_params`).
+Every kernel takes the mission's physics as a `PhysicsParams` record (`params.physics_params`), and the
+step kernels each episode's conditions as an `EpisodeConditions` record (`params.episode_conditions`).
+Operating conditions, applied here so that every world and learner applies them alike:
+  * wind: the legs of `airmass` (ground tracks held at airspeed, turns flown in the air mass), the UFV too;
+  * turbulence: each leg's end perturbed by seeded normals of 1-sigma PhysicsParams.turb_* (along the
+    track, across it, and the track itself);
+  * command loss: a lost command turns 0 for that step (the searcher holds its course);
+  * attrition: at the first step start with t >= its loss time a searcher is lost (Truth.searcher_alive
+    False): it stays where it is, and neither detects nor repels the UFV; its actions are ignored;
+  * searcher_pd: a searcher may miss, in one step, a UFV it came within the radius of (one draw per step).
 Arrays: B episodes, n searchers; km, rad, math angles (CCW from +x).
 """
 
@@ -18,7 +27,9 @@ import numba
 import numpy as np
 
 from aerosurv_fdm.geodesy import wrap_pi
-from aerosurv_fdm.world.params import PhysicsParams
+from aerosurv_fdm.world.airmass import TRACK_POINTS, arc_chords, ufv_leg_wind, wind_track
+from aerosurv_fdm.world.chance import command_lost, detection_missed, loss_time_steps, turbulence_normals
+from aerosurv_fdm.world.params import EpisodeConditions, PhysicsParams
 from aerosurv_fdm.world.rules import (
     RUNNING,
     SUCCESS,
@@ -27,8 +38,11 @@ from aerosurv_fdm.world.rules import (
     failure,
     first_contact,
     polyline_at,
+    ufv_force,
     ufv_leg,
 )
+
+__all__ = ["TRACK_POINTS", "arc_chords", "move_searcher", "searcher_track", "step", "step_flown"]
 
 
 @numba.njit(cache=True)
@@ -75,21 +89,6 @@ def move_searcher(x: float, y: float, h: float, delta: float, p: PhysicsParams, 
     return x3, y3, h2
 
 
-ARC_TOLERANCE_KM = 0.001  # most a chord may stray from the arc it stands for
-MAX_CHORDS = 64
-TRACK_POINTS = MAX_CHORDS + 3  # start, roll-in end, chords, end
-
-
-@numba.njit(cache=True)
-def arc_chords(r: float, turned: float) -> int:
-    """Chords standing for an arc of radius r over `turned` rad: each strays <= r a^2 / 8 from the arc at
-    the same instant (a = angle per chord), kept under ARC_TOLERANCE_KM where MAX_CHORDS allow."""
-    if turned == 0.0:
-        return 1
-    per = math.sqrt(8.0 * ARC_TOLERANCE_KM / r)
-    return min(MAX_CHORDS, max(1, int(math.ceil(abs(turned) / per))))
-
-
 @numba.njit(cache=True)
 def searcher_track(x: float, y: float, h: float, delta: float, p: PhysicsParams, tt: np.ndarray,
                    txy: np.ndarray) -> tuple:
@@ -130,8 +129,19 @@ def searcher_track(x: float, y: float, h: float, delta: float, p: PhysicsParams,
 
 
 @numba.njit(cache=True)
+def _begin(b: int, t: np.ndarray, p: PhysicsParams, c: EpisodeConditions, sees: np.ndarray) -> None:
+    """Start of episode b's step: searchers lost by now leave it; `sees` (n,) gets who may detect in it."""
+    live = c.alive[b]
+    for i in range(live.shape[0]):
+        if p.attrition > 0.0 and live[i] and t[b] >= loss_time_steps(c.seed, c.index[b], i, p.attrition):
+            live[i] = False
+        sees[i] = live[i] and not detection_missed(c.seed, c.index[b], t[b], i, p.searcher_pd)
+
+
+@numba.njit(cache=True)
 def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndarray, uxy: np.ndarray,
-           uh: np.ndarray, dest: np.ndarray, t: np.ndarray, outcome: np.ndarray, p: PhysicsParams) -> None:
+           uh: np.ndarray, dest: np.ndarray, t: np.ndarray, outcome: np.ndarray, p: PhysicsParams,
+           c: EpisodeConditions, sees: np.ndarray) -> float:
     """The rest of episode b's step once its searchers have flown tracks (tt, txy, tn) to sxy[b].
 
     paper rule: the UFV re-steers at the END of the step, from the searchers' new positions, after a
@@ -140,64 +150,135 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
     searchers' positions then (the tracks' first points), and everyone moves at once; a detection is the
     first instant their simultaneous distance is <= the radius, while the UFV is on its leg (a leg onto
     the destination ends there). On a detection the truth holds everyone's positions at that instant.
-    Then reached, escaped, timeout. Success wins over any failure in the same step.
+    Then reached, escaped, timeout. Success wins over any failure in the same step. Only the searchers
+    in `sees` detect, only live ones repel. Returns the detection's time in the step (-1.0: none).
     """
     t[b] += 1
     ux, uy = uxy[b, 0], uxy[b, 1]
     detect = p.detect
+    live = c.alive[b]
+    if p.searcher_pd < 1.0 or p.attrition > 0.0:
+        seen, lives = np.flatnonzero(sees), np.flatnonzero(live)
+        d_tt, d_txy, d_tn, d_sxy = tt[seen], txy[seen], tn[seen], sxy[b][seen]
+        f_start, f_end = txy[lives, 0, :], sxy[b][lives]
+    else:
+        d_tt, d_txy, d_tn, d_sxy = tt, txy, tn, sxy[b]
+        f_start, f_end = txy[:, 0, :], sxy[b]
+    wx, wy = c.wind[b, 0], c.wind[b, 1]
     if p.simultaneous:
-        uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], txy[:, 0, :], p)
-        vx, vy = p.ufv_step * math.cos(uh[b]), p.ufv_step * math.sin(uh[b])
-        t_end = math.hypot(nx - ux, ny - uy) / p.ufv_step if arrived else 1.0
+        if p.windy:
+            fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_start, p)
+            uh[b], vx, vy, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
+            t_end = math.hypot(nx - ux, ny - uy) / math.hypot(vx, vy) if arrived else 1.0
+        else:
+            uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_start, p)
+            vx, vy = p.ufv_step * math.cos(uh[b]), p.ufv_step * math.sin(uh[b])
+            t_end = math.hypot(nx - ux, ny - uy) / p.ufv_step if arrived else 1.0
         hit = math.inf
-        for i in range(txy.shape[0]):
-            hit = min(hit, first_contact(tt[i], txy[i], tn[i], ux, uy, vx, vy, t_end, detect))
+        for i in range(d_txy.shape[0]):
+            hit = min(hit, first_contact(d_tt[i], d_txy[i], d_tn[i], ux, uy, vx, vy, t_end, detect))
         if hit < math.inf:
             uxy[b, 0], uxy[b, 1] = ux + vx * hit, uy + vy * hit
             for i in range(txy.shape[0]):
-                sxy[b, i, 0], sxy[b, i, 1] = polyline_at(tt[i], txy[i], tn[i], hit)
+                if live[i]:
+                    sxy[b, i, 0], sxy[b, i, 1] = polyline_at(tt[i], txy[i], tn[i], hit)
             outcome[b] = SUCCESS
-            return
+            return hit
     else:
         swept = p.swept
-        if p.check_after_searchers and closest_to_still_ufv(txy, tn, ux, uy, swept) <= detect:
+        if p.check_after_searchers and closest_to_still_ufv(d_txy, d_tn, ux, uy, swept) <= detect:
             outcome[b] = SUCCESS
-            return
-        uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], sxy[b], p)
-        if closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept) <= detect:
+            return 0.0
+        if p.windy:
+            fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_end, p)
+            uh[b], _, _, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
+        else:
+            uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_end, p)
+        if closest_to_still_searchers(d_sxy, ux, uy, nx, ny, swept) <= detect:
             uxy[b, 0], uxy[b, 1] = nx, ny
             outcome[b] = SUCCESS
-            return
+            return 1.0
     uxy[b, 0], uxy[b, 1] = nx, ny
     outcome[b] = failure(arrived, nx, ny, t[b], p)
+    return -1.0
+
+
+@numba.njit(cache=True)
+def _kick(b: int, i: int, t: int, p: PhysicsParams, c: EpisodeConditions) -> tuple:
+    """Searcher i's turbulent perturbation of step t: (along km, across km, track rad); zeros in calm air."""
+    if not p.turbulent:
+        return 0.0, 0.0, 0.0
+    za, zc, zh = turbulence_normals(c.seed, c.index[b], t, i)
+    return p.turb_along * za, p.turb_cross * zc, p.turb_track * zh
+
+
+@numba.njit(cache=True)
+def _leg(x: float, y: float, h: float, delta: float, wx: float, wy: float, kick: tuple, p: PhysicsParams,
+         tt: np.ndarray, txy: np.ndarray, near: bool) -> tuple:
+    """A leg in wind (`airmass.wind_track`) with its end moved by `kick` (along, across the end track, and
+    the track itself): the timed polyline (all points when `near`, else its corners) and
+    (points, end x, end y, end track)."""
+    k, x3, y3, h3 = wind_track(x, y, h, delta, wx, wy, p, tt, txy, near)
+    ea, ec, eh = kick
+    if p.turbulent:
+        x3 += ea * math.cos(h3) - ec * math.sin(h3)
+        y3 += ea * math.sin(h3) + ec * math.cos(h3)
+        h3 = wrap_pi(h3 + eh)
+        txy[k - 1, 0], txy[k - 1, 1] = x3, y3
+    return k, x3, y3, h3
 
 
 @numba.njit(cache=True)
 def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarray, uxy: np.ndarray, uh: np.ndarray,
-         dest: np.ndarray, t: np.ndarray, outcome: np.ndarray, p: PhysicsParams) -> None:
+         dest: np.ndarray, t: np.ndarray, outcome: np.ndarray, p: PhysicsParams, c: EpisodeConditions) -> None:
     """Advance every running episode by one decision step of the kinematic world, in place.
 
-    Each searcher turns by deltas[action] and flies its step (`move_searcher` corners for the paper
-    rule, a timed `searcher_track` for the simultaneous one); `_close` does the rest. A searcher that
-    starts farther from the UFV than both can fly in a step plus the radius cannot detect it in this
-    step, so only its ends are kept (the same result, fewer points); if another searcher detects the
-    UFV, its position at that instant is then taken from its full track.
+    Each searcher turns by deltas[action] (0 if its command is lost) and flies its step
+    (`move_searcher` corners for the paper rule, a timed `searcher_track` for the simultaneous one; in wind
+    or turbulence `_leg`); `_close` does the rest. A searcher that starts farther from the UFV than
+    both can fly in a step (relative to the air, which carries both alike) plus its turbulent kick plus the
+    radius cannot detect it in this step, so only its ends are kept (the same result, fewer points); if
+    another searcher detects the UFV, its position at that instant is then taken from its full track.
     """
     n = sxy.shape[1]
     simultaneous = p.simultaneous
     reach = p.searcher_step + p.ufv_step + p.detect
+    moved = p.windy or p.turbulent
     tt = np.zeros((n, TRACK_POINTS))
     txy = np.empty((n, TRACK_POINTS, 2))
     tn = np.empty(n, np.int64)
-    start = np.empty((n, 4))  # x, y, heading, delta of the searchers kept as ends only
+    start = np.empty((n, 6))  # x, y, heading, delta, end x, end y of the searchers kept as ends only
     ends_only = np.zeros(n, np.bool_)
+    sees = np.ones(n, np.bool_)
     for b in range(sxy.shape[0]):
         if outcome[b] != RUNNING:
             continue
         ux, uy = uxy[b, 0], uxy[b, 1]
+        _begin(b, t, p, c, sees)
         for i in range(n):
+            ends_only[i] = False
+            if not c.alive[b, i]:
+                continue
             x, y, h, delta = sxy[b, i, 0], sxy[b, i, 1], sh[b, i], deltas[actions[b, i]]
-            if not simultaneous:
+            if p.command_loss > 0.0 and command_lost(c.seed, c.index[b], t[b], i, p.command_loss):
+                delta = 0.0
+            if moved:
+                kick = _kick(b, i, t[b], p, c)
+                far = simultaneous and math.hypot(x - ux, y - uy) > reach + math.hypot(kick[0], kick[1])
+                k, sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = _leg(x, y, h, delta, c.wind[b, 0], c.wind[b, 1], kick,
+                                                              p, tt[i], txy[i], simultaneous and not far)
+                tn[i] = k
+                if far:
+                    ends_only[i] = True
+                    start[i, 0], start[i, 1], start[i, 2], start[i, 3] = x, y, h, delta
+                    start[i, 4], start[i, 5] = sxy[b, i, 0], sxy[b, i, 1]
+                    tn[i] = 2
+                    tt[i, 1], txy[i, 1, 0], txy[i, 1, 1] = 1.0, sxy[b, i, 0], sxy[b, i, 1]
+                elif not simultaneous:
+                    for j in range(k, 4):
+                        txy[i, j, 0], txy[i, j, 1] = sxy[b, i, 0], sxy[b, i, 1]
+                    tn[i] = 4
+            elif not simultaneous:
                 tn[i] = 4
                 sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = move_searcher(x, y, h, delta, p, txy[i])
             elif math.hypot(x - ux, y - uy) > reach:
@@ -207,31 +288,43 @@ def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarra
                 tn[i] = 2
                 tt[i, 1], txy[i, 1, 0], txy[i, 1, 1] = 1.0, sxy[b, i, 0], sxy[b, i, 1]
             else:
-                ends_only[i] = False
                 tn[i], sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = searcher_track(x, y, h, delta, p, tt[i], txy[i])
-        _close(b, tt, txy, tn, sxy, uxy, uh, dest, t, outcome, p)
+        hit = _close(b, tt, txy, tn, sxy, uxy, uh, dest, t, outcome, p, c, sees)
         if simultaneous and outcome[b] == SUCCESS:
-            hit = math.hypot(uxy[b, 0] - ux, uxy[b, 1] - uy) / p.ufv_step
+            if not p.windy:
+                hit = math.hypot(uxy[b, 0] - ux, uxy[b, 1] - uy) / p.ufv_step
             for i in range(n):
-                if ends_only[i]:
-                    tn[i] = searcher_track(start[i, 0], start[i, 1], start[i, 2], start[i, 3], p, tt[i], txy[i])[0]
-                    sxy[b, i, 0], sxy[b, i, 1] = polyline_at(tt[i], txy[i], tn[i], hit)
+                if not ends_only[i]:
+                    continue
+                x, y, h, delta = start[i, 0], start[i, 1], start[i, 2], start[i, 3]
+                if moved:
+                    tn[i] = wind_track(x, y, h, delta, c.wind[b, 0], c.wind[b, 1], p, tt[i], txy[i], True)[0]
+                    txy[i, tn[i] - 1, 0], txy[i, tn[i] - 1, 1] = start[i, 4], start[i, 5]
+                else:
+                    tn[i] = searcher_track(x, y, h, delta, p, tt[i], txy[i])[0]
+                sxy[b, i, 0], sxy[b, i, 1] = polyline_at(tt[i], txy[i], tn[i], hit)
 
 
 @numba.njit(cache=True)
 def step_flown(track_t: np.ndarray, track_xy: np.ndarray, track_n: np.ndarray, heading_end: np.ndarray,
                sxy: np.ndarray, sh: np.ndarray, uxy: np.ndarray, uh: np.ndarray, dest: np.ndarray, t: np.ndarray,
-               outcome: np.ndarray, p: PhysicsParams) -> None:
+               outcome: np.ndarray, p: PhysicsParams, c: EpisodeConditions) -> None:
     """As `step`, for searchers whose step was flown elsewhere (JSBSim aircraft, a held MAVLink vehicle).
 
     track_t (B, n, m) times as fractions of the step, track_xy (B, n, m, 2) positions (km), track_n
-    (B, n) points used, heading_end (B, n) each searcher's heading at the end of the step (rad).
+    (B, n) points used, heading_end (B, n) each searcher's heading at the end of the step (rad). Wind and
+    turbulence are in the flown tracks (the UFV gets the wind here), command loss in the commands the
+    caller flew; attrition and searcher_pd apply here: a lost searcher keeps its position in sxy.
     """
+    sees = np.ones(sxy.shape[1], np.bool_)
     for b in range(sxy.shape[0]):
         if outcome[b] != RUNNING:
             continue
+        _begin(b, t, p, c, sees)
         for i in range(sxy.shape[1]):
+            if not c.alive[b, i]:
+                continue
             last = track_n[b, i] - 1
             sxy[b, i, 0], sxy[b, i, 1] = track_xy[b, i, last, 0], track_xy[b, i, last, 1]
             sh[b, i] = heading_end[b, i]
-        _close(b, track_t[b], track_xy[b], track_n[b], sxy, uxy, uh, dest, t, outcome, p)
+        _close(b, track_t[b], track_xy[b], track_n[b], sxy, uxy, uh, dest, t, outcome, p, c, sees)

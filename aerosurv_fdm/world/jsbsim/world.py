@@ -52,7 +52,7 @@ from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
-from aerosurv_fdm.world.params import physics_params
+from aerosurv_fdm.world.params import episode_conditions, physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -117,6 +117,7 @@ class JsbsimWorld:
             self.pilots.append([self._autopilot(f) for f in row])
         self.time_s = 0.0
         self.truth = initial_truth(episodes, self.start_xy, self.start_heading, self.radius_km)
+        self.conditions = episode_conditions(self.mission, self.truth)
         self._sense()  # the searchers where their aircraft really are
         self._ramp_wind()
         self._open_step()
@@ -238,4 +239,4 @@ class JsbsimWorld:
         track_t = np.broadcast_to(np.arange(m) / (m - 1), (b, n, m))
         physics.step_flown(np.ascontiguousarray(track_t), track_xy, np.full((b, n), m, dtype=np.int64),
                            np.ascontiguousarray(tr.searcher_heading), tr.searcher_xy, tr.searcher_heading,
-                           tr.ufv_xy, tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params)
+                           tr.ufv_xy, tr.ufv_heading, tr.dest_xy, tr.t, tr.outcome, self.params, self.conditions)
