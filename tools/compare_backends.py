@@ -36,8 +36,9 @@ from aerosurv_fdm.policies import Policy
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.recorders import DecisionLog
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world import physics
+from aerosurv_fdm.world import airmass, physics
 from aerosurv_fdm.world.base import ENDINGS, Episodes, Outcome
+from aerosurv_fdm.world.chance import wind_velocity_ms
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 from aerosurv_fdm.world.params import physics_params
@@ -92,7 +93,8 @@ def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episo
     result, runner = run_evaluation(task, workers, progress=Every(50, len(episodes)))
     for e, message in sorted(result.errors.items()):
         print(f"episode {e}: {message}", file=sys.stderr)
-    decisions = [d for rec in result.records for d in rec["decisions"]]
+    decisions = [{**d, "episode": int(episodes.index[e])} for e, rec in enumerate(result.records)
+                 for d in rec["decisions"]]
     speed = {"wall_s": result.wall_s, "sim_s": sum(rec["sim_s"] for rec in result.records),
              "workers": workers.count}
     if workers.uses_ray:
@@ -101,17 +103,22 @@ def jsbsim_flights(mission: mission_mod.Mission, policy: Policy, episodes: Episo
     return result.outcomes.astype(np.int64), decisions, speed
 
 
-def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str) -> dict[float, np.ndarray]:
-    """|JSBSim end - kinematic end| (km) per action; the kinematic searcher re-anchored at each decision."""
-    move = physics.move_searcher  # the kinematic world's own searcher move (instant or arc)
+def deviations(mission: mission_mod.Mission, decisions: list[dict], turn: str, seed: int) -> dict[float, np.ndarray]:
+    """|JSBSim end - kinematic end| (km) per action; the kinematic searcher re-anchored at each decision
+    (the kinematic world's own leg: instant or arc, in the episode's wind when there is one)."""
     m = mission_mod.loads(mission_mod.dumps(mission), overrides=(f"searchers.turn={turn}",))
     p = physics_params(m)
     deltas = np.radians(np.asarray(m.actions.deltas_deg, dtype=float))
-    path = np.empty((4, 2))
+    path, tt = np.empty((physics.TRACK_POINTS, 2)), np.empty(physics.TRACK_POINTS)
+    wind = wind_velocity_ms(m.weather, seed, np.array([rec["episode"] for rec in decisions])) * 3.6 * m.dt_h
     out: dict[float, list[float]] = {float(d): [] for d in m.actions.deltas_deg}
-    for rec in decisions:
+    for rec, (wx, wy) in zip(decisions, wind):
         for i, a in enumerate(rec["a"]):
-            x, y, _ = move(rec["xy0"][i, 0], rec["xy0"][i, 1], rec["h0"][i], deltas[a], p, path)
+            x0, y0, h0 = rec["xy0"][i, 0], rec["xy0"][i, 1], rec["h0"][i]
+            if p.windy:
+                x, y = airmass.wind_track(x0, y0, h0, deltas[a], wx, wy, p, tt, path, False)[1:3]
+            else:
+                x, y = physics.move_searcher(x0, y0, h0, deltas[a], p, path)[:2]
             out[float(m.actions.deltas_deg[a])].append(math.hypot(rec["xy1"][i, 0] - x, rec["xy1"][i, 1] - y))
     return {d: np.asarray(v) for d, v in out.items()}
 
@@ -185,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     base = mission_mod.load(args.mission, tuple(args.overrides))
     flown = mission_mod.load(args.mission, tuple(args.overrides + args.jsbsim_overrides))
     seed = base.seed if args.seed is None else args.seed
-    episodes = draw_episodes(rng(seed, "episodes"), args.episodes)
+    episodes = draw_episodes(rng(seed, "episodes"), args.episodes, seed)
 
     policy = make_policy(args.policy, base, greedy=args.greedy, strict=not args.no_mission_check)
     arc = mission_mod.loads(mission_mod.dumps(base), overrides=("searchers.turn=arc",))
@@ -196,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     ok = jsb != Outcome.FLIGHT_ERROR
     diffs = {ref: {o.name.lower(): paired_difference(jsb[ok] == o, out[ok] == o) for o in OUTCOMES}
              for ref, out in kin.items()}
-    devs = {turn: deviations(flown, decisions, turn) for turn in ("instant", "arc")}
+    devs = {turn: deviations(flown, decisions, turn, seed) for turn in ("instant", "arc")}
     speed |= {"episodes": args.episodes, "sim_h": speed["sim_s"] / 3600.0,
               "rtf_per_aircraft": speed["sim_s"] * base.searchers.count / speed["wall_s"]}
     print(markdown(rows, diffs, devs, speed))
