@@ -49,7 +49,6 @@ from aerosurv_fdm.geodesy import LocalFrame, wrap_pi
 from aerosurv_fdm.mission import MissionError
 from aerosurv_fdm.world import physics
 from aerosurv_fdm.world.base import Episodes, Truth
-from aerosurv_fdm.world.chance import lost_commands
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import AircraftSpec, SearcherFdm
@@ -128,10 +127,7 @@ class JsbsimWorld:
         """Turn every running searcher by its action's delta, then fly to the end of the step."""
         tr = self.truth
         run = tr.running
-        turns = self.deltas[np.asarray(actions)]
-        if self.params.command_loss > 0.0:  # a lost command: that searcher holds its course for the step
-            turns[lost_commands(tr.seed, tr.episode_index, tr.t, turns.shape[1], self.params.command_loss)] = 0.0
-        self.heading_cmd[run] = wrap_pi(self.heading_cmd[run] + turns[run])
+        self.heading_cmd[run] = wrap_pi(self.heading_cmd[run] + self.deltas[np.asarray(actions)[run]])
         self._sense()
         self.advance((self.samples_per_step - self.sample_k) * self.sample_s)
         return tr
@@ -198,8 +194,7 @@ class JsbsimWorld:
             ll = np.array([(f.props.lat.get_double_value(), f.props.lon.get_double_value(),
                             math.degrees(f.props.track.get_double_value())) for f in self.fdms[e]])
             x, y = self.frame.to_plane(ll[:, 0], ll[:, 1])
-            live = tr.searcher_alive[e]  # a lost searcher stays where it was lost (its aircraft flies on unseen)
-            tr.searcher_xy[e, live, 0], tr.searcher_xy[e, live, 1] = x[live], y[live]
+            tr.searcher_xy[e, :, 0], tr.searcher_xy[e, :, 1] = x, y
             if steer:
                 tr.searcher_heading[e] = self.frame.plane_heading(ll[:, 2], ll[:, 0], ll[:, 1])
                 course = np.radians(self.frame.true_course_deg(self.heading_cmd[e], ll[:, 0], ll[:, 1]))
