@@ -35,14 +35,19 @@ def arc_chords(r: float, turned: float) -> int:
 
 
 @numba.njit(cache=True)
-def crab(h: float, wx: float, wy: float, air: float) -> tuple:
-    """Air velocity (ax, ay) that holds ground track h at airspeed `air` in wind (wx, wy): the crosswind is
-    cancelled (as far as the airspeed allows; beyond, the aircraft heads straight into it and drifts)."""
-    ch, sh = math.cos(h), math.sin(h)
+def _crab_unit(ch: float, sh: float, wx: float, wy: float, air: float) -> tuple:
+    """`crab` for the track of unit vector (ch, sh)."""
     cross = -wx * sh + wy * ch
     ac = -max(-air, min(air, cross))
     al = math.sqrt(air * air - ac * ac)
     return al * ch - ac * sh, al * sh + ac * ch
+
+
+@numba.njit(cache=True)
+def crab(h: float, wx: float, wy: float, air: float) -> tuple:
+    """Air velocity (ax, ay) that holds ground track h at airspeed `air` in wind (wx, wy): the crosswind is
+    cancelled (as far as the airspeed allows; beyond, the aircraft heads straight into it and drifts)."""
+    return _crab_unit(math.cos(h), math.sin(h), wx, wy, air)
 
 
 @numba.njit(cache=True)
@@ -53,9 +58,8 @@ def ground_velocity(h: float, wx: float, wy: float, air: float) -> tuple:
 
 
 @numba.njit(cache=True)
-def _air_turn(psi0: float, psi1: float, delta: float) -> float:
-    """The air heading change from psi0 to psi1, turning the way `delta` turns the track."""
-    d = wrap_pi(psi1 - psi0)
+def _air_turn(d: float, delta: float) -> float:
+    """The air heading change d (wrapped to +-pi), taken the way `delta` turns the track."""
     if d * delta < 0.0:
         d += math.copysign(2.0 * math.pi, delta)
     return d
@@ -86,29 +90,38 @@ def wind_track(x: float, y: float, h: float, delta: float, wx: float, wy: float,
     ax0, ay0 = crab(h, wx, wy, air)
     x1, y1 = x + (ax0 + wx) * t1, y + (ay0 + wy) * t1
     tt[1], txy[1, 0], txy[1, 1] = t1, x1, y1
-    psi0 = math.atan2(ay0, ax0)
     ax1, ay1 = crab(h2, wx, wy, air)
-    dpsi = _air_turn(psi0, math.atan2(ay1, ax1), delta)
+    c0, s0 = ax0 / air, ay0 / air  # cos, sin of the air heading on the old track (no atan2 needed)
+    dpsi = _air_turn(math.atan2(c0 * ay1 - s0 * ax1, c0 * ax1 + s0 * ay1), delta)
     arc = min(r * abs(dpsi), air - d)
-    turned = math.copysign(arc / r, dpsi)
+    complete = arc == r * abs(dpsi)
+    turned = dpsi if complete else math.copysign(arc / r, dpsi)
     side = 1.0 if dpsi > 0.0 else -1.0
     k = 2
     if chords:
         pieces = arc_chords(r, turned)
+        # points on the air circle about (cx, cy), the radius vector turned chord by chord (one rotation
+        # each), each carried by the air for the time since the roll-in's end
+        cx, cy = x1 - side * r * s0, y1 + side * r * c0
+        sa, ca = s0, c0
+        sd, cd = math.sin(turned / pieces), math.cos(turned / pieces)
         for c in range(1, pieces):
-            a = turned * c / pieces
-            tc = t1 + arc * c / pieces / air
-            txy[k, 0] = x1 + side * r * (math.sin(psi0 + a) - math.sin(psi0)) + wx * (tc - t1)
-            txy[k, 1] = y1 + side * r * (math.cos(psi0) - math.cos(psi0 + a)) + wy * (tc - t1)
-            tt[k] = tc
+            sa, ca = sa * cd + ca * sd, ca * cd - sa * sd
+            drift = arc * c / pieces / air
+            txy[k, 0], txy[k, 1] = cx + side * r * sa + wx * drift, cy - side * r * ca + wy * drift
+            tt[k] = t1 + drift
             k += 1
+    if complete:  # the air heading at the arc's end is the new track's crab
+        c2, s2 = ax1 / air, ay1 / air
+    else:
+        c2, s2 = math.cos(turned), math.sin(turned)
+        c2, s2 = c0 * c2 - s0 * s2, s0 * c2 + c0 * s2
     t2 = (d + arc) / air
-    x2 = x1 + side * r * (math.sin(psi0 + turned) - math.sin(psi0)) + wx * (t2 - t1)
-    y2 = y1 + side * r * (math.cos(psi0) - math.cos(psi0 + turned)) + wy * (t2 - t1)
+    x2 = x1 + side * r * (s2 - s0) + wx * (t2 - t1)
+    y2 = y1 + side * r * (c0 - c2) + wy * (t2 - t1)
     tt[k], txy[k, 0], txy[k, 1] = t2, x2, y2
-    if arc < r * abs(dpsi):  # the step ended inside the turn: the track of the air heading reached
-        psi = psi0 + turned
-        return k + 1, x2, y2, math.atan2(air * math.sin(psi) + wy, air * math.cos(psi) + wx)
+    if not complete:  # the step ended inside the turn: the track the air heading reached
+        return k + 1, x2, y2, math.atan2(air * s2 + wy, air * c2 + wx)
     rest = 1.0 - t2
     x3, y3 = x2 + (ax1 + wx) * rest, y2 + (ay1 + wy) * rest
     tt[k + 1], txy[k + 1, 0], txy[k + 1, 1] = 1.0, x3, y3
@@ -122,12 +135,21 @@ def ufv_leg_wind(ux: float, uy: float, uh: float, dx: float, dy: float, fx: floa
     of the force (fx, fy) (kept if the force is 0) at its airspeed; straight onto its destination, ending
     there, when its ground speed on that bearing reaches it within the step."""
     air = p.ufv_step
-    dd = math.hypot(dx - ux, dy - uy)
-    bearing = math.atan2(dy - uy, dx - ux) if dd > 0.0 else uh
-    vx, vy = ground_velocity(bearing, wx, wy, air)
-    if dd <= math.hypot(vx, vy):
-        return bearing, vx, vy, dx, dy, True
-    if fx != 0.0 or fy != 0.0:
+    ex, ey = dx - ux, dy - uy
+    dd = math.hypot(ex, ey)
+    if dd > 0.0:
+        ax, ay = _crab_unit(ex / dd, ey / dd, wx, wy, air)
+        vx, vy = ax + wx, ay + wy
+        if dd <= math.hypot(vx, vy):
+            return math.atan2(ey, ex), vx, vy, dx, dy, True
+    else:
+        vx, vy = ground_velocity(uh, wx, wy, air)
+        return uh, vx, vy, dx, dy, True
+    f = math.hypot(fx, fy)
+    if f > 0.0:
         uh = math.atan2(fy, fx)
-    vx, vy = ground_velocity(uh, wx, wy, air)
+        ax, ay = _crab_unit(fx / f, fy / f, wx, wy, air)
+        vx, vy = ax + wx, ay + wy
+    else:
+        vx, vy = ground_velocity(uh, wx, wy, air)
     return uh, vx, vy, ux + vx, uy + vy, False

@@ -157,13 +157,10 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
     ux, uy = uxy[b, 0], uxy[b, 1]
     detect = p.detect
     live = c.alive[b]
-    if p.searcher_pd < 1.0 or p.attrition > 0.0:
-        seen, lives = np.flatnonzero(sees), np.flatnonzero(live)
-        d_tt, d_txy, d_tn, d_sxy = tt[seen], txy[seen], tn[seen], sxy[b][seen]
+    f_start, f_end = txy[:, 0, :], sxy[b]  # who repels: the live searchers (copies only once one is lost)
+    if not live.all():
+        lives = np.flatnonzero(live)
         f_start, f_end = txy[lives, 0, :], sxy[b][lives]
-    else:
-        d_tt, d_txy, d_tn, d_sxy = tt, txy, tn, sxy[b]
-        f_start, f_end = txy[:, 0, :], sxy[b]
     wx, wy = c.wind[b, 0], c.wind[b, 1]
     if p.simultaneous:
         if p.windy:
@@ -175,8 +172,9 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
             vx, vy = p.ufv_step * math.cos(uh[b]), p.ufv_step * math.sin(uh[b])
             t_end = math.hypot(nx - ux, ny - uy) / p.ufv_step if arrived else 1.0
         hit = math.inf
-        for i in range(d_txy.shape[0]):
-            hit = min(hit, first_contact(d_tt[i], d_txy[i], d_tn[i], ux, uy, vx, vy, t_end, detect))
+        for i in range(txy.shape[0]):
+            if sees[i]:
+                hit = min(hit, first_contact(tt[i], txy[i], tn[i], ux, uy, vx, vy, t_end, detect))
         if hit < math.inf:
             uxy[b, 0], uxy[b, 1] = ux + vx * hit, uy + vy * hit
             for i in range(txy.shape[0]):
@@ -186,6 +184,10 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
             return hit
     else:
         swept = p.swept
+        d_txy, d_tn, d_sxy = txy, tn, sxy[b]  # who may detect (copies only when someone may not)
+        if not sees.all():
+            seen = np.flatnonzero(sees)
+            d_txy, d_tn, d_sxy = txy[seen], tn[seen], sxy[b][seen]
         if p.check_after_searchers and closest_to_still_ufv(d_txy, d_tn, ux, uy, swept) <= detect:
             outcome[b] = SUCCESS
             return 0.0
