@@ -150,3 +150,14 @@ def test_the_training_loop_applies_the_conditions(make_mission, tmp_path):
     calm = Trainer(make_mission(FLIGHT), tmp_path / "calm", episodes=200).run()
     lost = Trainer(make_mission(FLIGHT, ("attrition.rate_per_h=5",)), tmp_path / "lost", episodes=200).run()
     assert calm.block_success != lost.block_success
+
+
+@pytest.mark.parametrize("sets, seen", [((), True), (("sensing.searcher_pd=0",), False)])
+def test_flown_tracks_obey_searcher_pd(placed_world, sets, seen):
+    """`step_flown` (the JSBSim world's step) applies searcher_pd: a track through the UFV detects only if it may."""
+    text = FLIGHT + "".join(f"\nsensing: {{searcher_pd: {s.split('=')[1]}}}" for s in sets)
+    world, tr = placed_world(text, ufv_xy=np.array([[0.0, 0.0]]), dest_xy=np.array([[0.0, -300.0]]))
+    start = np.array([[55.0, 0.0], [5000.0, 0.0], [-5000.0, 0.0]])
+    track = np.stack([start, start - [[30.0, 0.0], [0.0, 0.0], [0.0, 0.0]]], axis=1)[None]  # (1, n, 2, 2)
+    world.step_flown(np.broadcast_to([0.0, 1.0], (1, 3, 2)), track, np.full((1, 3), 2), np.zeros((1, 3)))
+    assert (tr.outcome[0] == Outcome.SUCCESS) == seen
