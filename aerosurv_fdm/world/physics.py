@@ -158,7 +158,7 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
     detect = p.detect
     live = c.alive[b]
     f_start, f_end = txy[:, 0, :], sxy[b]  # who repels: the live searchers (copies only once one is lost)
-    if not live.all():
+    if p.attrition > 0.0 and not live.all():
         lives = np.flatnonzero(live)
         f_start, f_end = txy[lives, 0, :], sxy[b][lives]
     wx, wy = c.wind[b, 0], c.wind[b, 1]
@@ -184,19 +184,26 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
             return hit
     else:
         swept = p.swept
-        d_txy, d_tn, d_sxy = txy, tn, sxy[b]  # who may detect (copies only when someone may not)
-        if not sees.all():
-            seen = np.flatnonzero(sees)
-            d_txy, d_tn, d_sxy = txy[seen], tn[seen], sxy[b][seen]
-        if p.check_after_searchers and closest_to_still_ufv(d_txy, d_tn, ux, uy, swept) <= detect:
-            outcome[b] = SUCCESS
-            return 0.0
+        masked = (p.attrition > 0.0 or p.searcher_pd < 1.0) and not sees.all()  # copies only when someone may not
+        if p.check_after_searchers:
+            if masked:
+                seen = np.flatnonzero(sees)
+                closest = closest_to_still_ufv(txy[seen], tn[seen], ux, uy, swept)
+            else:
+                closest = closest_to_still_ufv(txy, tn, ux, uy, swept)
+            if closest <= detect:
+                outcome[b] = SUCCESS
+                return 0.0
         if p.windy:
             fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_end, p)
             uh[b], _, _, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
         else:
             uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_end, p)
-        if closest_to_still_searchers(d_sxy, ux, uy, nx, ny, swept) <= detect:
+        if masked:
+            closest = closest_to_still_searchers(sxy[b][np.flatnonzero(sees)], ux, uy, nx, ny, swept)
+        else:
+            closest = closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept)
+        if closest <= detect:
             uxy[b, 0], uxy[b, 1] = nx, ny
             outcome[b] = SUCCESS
             return 1.0
@@ -256,10 +263,11 @@ def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarra
         if outcome[b] != RUNNING:
             continue
         ux, uy = uxy[b, 0], uxy[b, 1]
-        _begin(b, t, p, c, sees)
+        if p.attrition > 0.0 or p.searcher_pd < 1.0:
+            _begin(b, t, p, c, sees)
         for i in range(n):
             ends_only[i] = False
-            if not c.alive[b, i]:
+            if p.attrition > 0.0 and not c.alive[b, i]:
                 continue
             x, y, h, delta = sxy[b, i, 0], sxy[b, i, 1], sh[b, i], deltas[actions[b, i]]
             if p.command_loss > 0.0 and command_lost(c.seed, c.index[b], t[b], i, p.command_loss):
@@ -322,9 +330,10 @@ def step_flown(track_t: np.ndarray, track_xy: np.ndarray, track_n: np.ndarray, h
     for b in range(sxy.shape[0]):
         if outcome[b] != RUNNING:
             continue
-        _begin(b, t, p, c, sees)
+        if p.attrition > 0.0 or p.searcher_pd < 1.0:
+            _begin(b, t, p, c, sees)
         for i in range(sxy.shape[1]):
-            if not c.alive[b, i]:
+            if p.attrition > 0.0 and not c.alive[b, i]:
                 continue
             last = track_n[b, i] - 1
             sxy[b, i, 0], sxy[b, i, 1] = track_xy[b, i, last, 0], track_xy[b, i, last, 1]
