@@ -184,26 +184,15 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
             return hit
     else:
         swept = p.swept
-        masked = (p.attrition > 0.0 or p.searcher_pd < 1.0) and not sees.all()  # copies only when someone may not
-        if p.check_after_searchers:
-            if masked:
-                seen = np.flatnonzero(sees)
-                closest = closest_to_still_ufv(txy[seen], tn[seen], ux, uy, swept)
-            else:
-                closest = closest_to_still_ufv(txy, tn, ux, uy, swept)
-            if closest <= detect:
-                outcome[b] = SUCCESS
-                return 0.0
+        if p.check_after_searchers and closest_to_still_ufv(txy, tn, ux, uy, swept, sees) <= detect:
+            outcome[b] = SUCCESS
+            return 0.0
         if p.windy:
             fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_end, p)
             uh[b], _, _, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
         else:
             uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_end, p)
-        if masked:
-            closest = closest_to_still_searchers(sxy[b][np.flatnonzero(sees)], ux, uy, nx, ny, swept)
-        else:
-            closest = closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept)
-        if closest <= detect:
+        if closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept, sees) <= detect:
             uxy[b, 0], uxy[b, 1] = nx, ny
             outcome[b] = SUCCESS
             return 1.0

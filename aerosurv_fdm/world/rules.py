@@ -82,10 +82,14 @@ def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: fl
 
 
 @numba.njit(cache=True)
-def closest_to_still_ufv(txy: np.ndarray, tn: np.ndarray, ux: float, uy: float, swept: bool) -> float:
-    """How close any searcher came to the UFV at (ux, uy) while flying its polyline txy[i, :tn[i]]."""
+def closest_to_still_ufv(txy: np.ndarray, tn: np.ndarray, ux: float, uy: float, swept: bool,
+                         sees: np.ndarray) -> float:
+    """How close any searcher i with sees[i] came to the UFV at (ux, uy) while flying its polyline
+    txy[i, :tn[i]]."""
     best = math.inf
     for i in range(txy.shape[0]):
+        if not sees[i]:
+            continue
         last = tn[i] - 1
         if swept:
             for k in range(last):
@@ -97,10 +101,13 @@ def closest_to_still_ufv(txy: np.ndarray, tn: np.ndarray, ux: float, uy: float, 
 
 
 @numba.njit(cache=True)
-def closest_to_still_searchers(sxy: np.ndarray, ux: float, uy: float, nx: float, ny: float, swept: bool) -> float:
-    """How close the UFV, flying (ux, uy) -> (nx, ny), came to any searcher waiting at sxy (n, 2)."""
+def closest_to_still_searchers(sxy: np.ndarray, ux: float, uy: float, nx: float, ny: float, swept: bool,
+                               sees: np.ndarray) -> float:
+    """How close the UFV, flying (ux, uy) -> (nx, ny), came to any searcher i with sees[i] waiting at sxy (n, 2)."""
     best = math.inf
     for i in range(sxy.shape[0]):
+        if not sees[i]:
+            continue
         if swept:
             best = min(best, _point_segment(sxy[i, 0], sxy[i, 1], ux, uy, nx, ny))
         else:
