@@ -161,3 +161,14 @@ def test_flown_tracks_obey_searcher_pd(placed_world, sets, seen):
     track = np.stack([start, start - [[30.0, 0.0], [0.0, 0.0], [0.0, 0.0]]], axis=1)[None]  # (1, n, 2, 2)
     world.step_flown(np.broadcast_to([0.0, 1.0], (1, 3, 2)), track, np.full((1, 3), 2), np.zeros((1, 3)))
     assert (tr.outcome[0] == Outcome.SUCCESS) == seen
+
+
+def test_turbulence_moves_the_leg_end_but_not_the_course_turned_from(placed_world, test_sigmas):
+    """A gust's track error does not carry into the next leg: each leg turns from the commanded course."""
+    world, tr = placed_world("weather: {turbulence: severe}", ufv_xy=np.array([[250.0, 0.0]]),
+                             dest_xy=np.array([[-300.0, 0.0]]))
+    h0 = tr.searcher_heading[0].copy()
+    for _ in range(3):
+        world.step(np.full((1, 3), 2))  # straight on
+    assert np.all(np.abs(np.sin(tr.searcher_heading[0] - h0)) > 0.0)  # the reported tracks carry the gust
+    np.testing.assert_array_equal(world.conditions.course[0], h0)  # the course held does not

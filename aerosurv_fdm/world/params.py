@@ -106,13 +106,16 @@ class EpisodeConditions(NamedTuple):
     index: np.ndarray  # (B,) int64 episode numbers (Truth.episode_index)
     wind: np.ndarray  # (B, 2) the air's displacement per decision step, km (east, north)
     alive: np.ndarray  # (B, n) bool, Truth.searcher_alive (shared, not copied)
+    course: np.ndarray  # (B, n) the ground track each searcher was commanded onto last (turbulence: the
+    # legs turn from it, as the JSBSim autopilot does, so a track error does not carry into the next leg)
 
 
 def episode_conditions(mission: Mission, truth: Truth) -> EpisodeConditions:
     """The conditions of a freshly reset batch: the wind of each episode (chance.wind_velocity_ms) in km
-    per decision step, and the truth's seed, episode numbers and alive flags."""
+    per decision step, the truth's seed, episode numbers and alive flags, and the start headings as courses."""
     km_per_step = 3.6 * mission.dt_h  # m/s -> km per decision step
     wind = wind_velocity_ms(mission.weather, truth.seed, truth.episode_index) * km_per_step
     return EpisodeConditions(np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF),
                              np.ascontiguousarray(truth.episode_index, dtype=np.int64),
-                             np.ascontiguousarray(wind, dtype=float), truth.searcher_alive)
+                             np.ascontiguousarray(wind, dtype=float), truth.searcher_alive,
+                             truth.searcher_heading.copy())

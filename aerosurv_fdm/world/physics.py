@@ -215,15 +215,14 @@ def _leg(x: float, y: float, h: float, delta: float, wx: float, wy: float, kick:
          tt: np.ndarray, txy: np.ndarray, near: bool) -> tuple:
     """A leg in wind (`airmass.wind_track`) with its end moved by `kick` (along, across the end track, and
     the track itself): the timed polyline (all points when `near`, else its corners) and
-    (points, end x, end y, end track)."""
+    (points, end x, end y, end track, end track before the kick: the course held)."""
     k, x3, y3, h3 = wind_track(x, y, h, delta, wx, wy, p, tt, txy, near)
+    if not p.turbulent:
+        return k, x3, y3, h3, h3
     ea, ec, eh = kick
-    if p.turbulent:
-        x3 += ea * math.cos(h3) - ec * math.sin(h3)
-        y3 += ea * math.sin(h3) + ec * math.cos(h3)
-        h3 = wrap_pi(h3 + eh)
-        txy[k - 1, 0], txy[k - 1, 1] = x3, y3
-    return k, x3, y3, h3
+    txy[k - 1, 0] = x3 + ea * math.cos(h3) - ec * math.sin(h3)
+    txy[k - 1, 1] = y3 + ea * math.sin(h3) + ec * math.cos(h3)
+    return k, txy[k - 1, 0], txy[k - 1, 1], wrap_pi(h3 + eh), h3
 
 
 @numba.njit(cache=True)
@@ -262,10 +261,12 @@ def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarra
             if p.command_loss > 0.0 and command_lost(c.seed, c.index[b], t[b], i, p.command_loss):
                 delta = 0.0
             if moved:
+                if p.turbulent:  # turn from the commanded course, not from the track the gusts left
+                    h = c.course[b, i]
                 kick = _kick(b, i, t[b], p, c)
                 far = simultaneous and math.hypot(x - ux, y - uy) > reach + math.hypot(kick[0], kick[1])
-                k, sxy[b, i, 0], sxy[b, i, 1], sh[b, i] = _leg(x, y, h, delta, c.wind[b, 0], c.wind[b, 1], kick,
-                                                              p, tt[i], txy[i], simultaneous and not far)
+                k, sxy[b, i, 0], sxy[b, i, 1], sh[b, i], c.course[b, i] = _leg(
+                    x, y, h, delta, c.wind[b, 0], c.wind[b, 1], kick, p, tt[i], txy[i], simultaneous and not far)
                 tn[i] = k
                 if far:
                     ends_only[i] = True
