@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -12,9 +13,9 @@ from aerosurv_fdm.evaluate import evaluate
 from aerosurv_fdm.learn.trainer import Trainer
 from aerosurv_fdm.policies.baselines import InterceptPolicy, PursuitPolicy
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world import airmass, physics, turbulence
+from aerosurv_fdm.world import airmass, chance, physics, turbulence
 from aerosurv_fdm.world.base import Outcome
-from aerosurv_fdm.world.episodes import draw_episodes, rng
+from aerosurv_fdm.world.episodes import counter_uniform, draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 from aerosurv_fdm.world.params import physics_params
 
@@ -172,3 +173,17 @@ def test_turbulence_moves_the_leg_end_but_not_the_course_turned_from(placed_worl
         world.step(np.full((1, 3), 2))  # straight on
     assert np.all(np.abs(np.sin(tr.searcher_heading[0] - h0)) > 0.0)  # the reported tracks carry the gust
     np.testing.assert_array_equal(world.conditions.course[0], h0)  # the course held does not
+
+
+def test_turbulence_draws_are_the_turbulence_streams_counter_uniforms():
+    seed, index, t = np.uint64(77), 12, 3
+    key = np.uint64(chance.turbulence_key(seed, index, t))  # boxed to a Python int on the way out
+    for item in range(8):
+        expected = counter_uniform(seed, chance.TURBULENCE, index, t, item)
+        assert chance._keyed_uniform(key, item) == expected
+        assert _keyed_in_kernel(seed, index, t, item) == expected
+
+
+@numba.njit
+def _keyed_in_kernel(seed, index, t, item):
+    return chance._keyed_uniform(chance.turbulence_key(seed, index, t), item)

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
-from aerosurv_fdm.world.episodes import counter_uniform, stream_key
+from aerosurv_fdm.world.episodes import _GOLDEN, _mix, counter_uniform, stream_key
 
 if TYPE_CHECKING:
     from aerosurv_fdm.conditions import WeatherConfig
@@ -47,18 +47,33 @@ def loss_time_steps(seed: np.uint64, index: int, i: int, rate_per_step: float) -
 
 
 @numba.njit(cache=True)
-def _normal_pair(seed: np.uint64, index: int, t: int, item: int) -> tuple:
+def turbulence_key(seed: np.uint64, index: int, t: int) -> np.uint64:
+    """The hash state of step t of episode `index` on the turbulence stream: `counter_uniform`'s first
+    three mixes, shared by every searcher's draws of the step (the same numbers, a quarter of the work)."""
+    key = _mix(_mix(seed) + _GOLDEN * TURBULENCE)
+    return _mix(_mix(key + _GOLDEN * np.uint64(index)) + _GOLDEN * np.uint64(t))
+
+
+@numba.njit(cache=True)
+def _keyed_uniform(step_key: np.uint64, item: int) -> float:
+    """counter_uniform(seed, TURBULENCE, index, t, item) from its step's `turbulence_key`."""
+    return np.float64(_mix(step_key + _GOLDEN * np.uint64(item)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@numba.njit(cache=True)
+def _normal_pair(step_key: np.uint64, item: int) -> tuple:
     """Two independent standard normals (Box-Muller) from the turbulence stream's items `item`, `item + 1`."""
-    r = math.sqrt(-2.0 * math.log1p(-counter_uniform(seed, TURBULENCE, index, t, item)))
-    a = 2.0 * math.pi * counter_uniform(seed, TURBULENCE, index, t, item + 1)
+    r = math.sqrt(-2.0 * math.log1p(-_keyed_uniform(step_key, item)))
+    a = 2.0 * math.pi * _keyed_uniform(step_key, item + 1)
     return r * math.cos(a), r * math.sin(a)
 
 
 @numba.njit(cache=True)
-def turbulence_normals(seed: np.uint64, index: int, t: int, i: int) -> tuple:
-    """Searcher i's three standard normals of step t (along, cross, track), from items 4i .. 4i + 3."""
-    along, cross = _normal_pair(seed, index, t, 4 * i)
-    return along, cross, _normal_pair(seed, index, t, 4 * i + 2)[0]
+def turbulence_normals(step_key: np.uint64, i: int) -> tuple:
+    """Searcher i's three standard normals of a step (along, cross, track), from items 4i .. 4i + 3 of the
+    turbulence stream; `step_key` is the step's `turbulence_key`."""
+    along, cross = _normal_pair(step_key, 4 * i)
+    return along, cross, _normal_pair(step_key, 4 * i + 2)[0]
 
 
 def lost_commands(seed: int, index: np.ndarray, t: np.ndarray, n: int, loss: float) -> np.ndarray:

@@ -28,7 +28,13 @@ import numpy as np
 
 from aerosurv_fdm.geodesy import wrap_pi
 from aerosurv_fdm.world.airmass import TRACK_POINTS, arc_chords, ufv_leg_wind, wind_track
-from aerosurv_fdm.world.chance import command_lost, detection_missed, loss_time_steps, turbulence_normals
+from aerosurv_fdm.world.chance import (
+    command_lost,
+    detection_missed,
+    loss_time_steps,
+    turbulence_key,
+    turbulence_normals,
+)
 from aerosurv_fdm.world.params import EpisodeConditions, PhysicsParams
 from aerosurv_fdm.world.rules import (
     RUNNING,
@@ -202,11 +208,11 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
 
 
 @numba.njit(cache=True)
-def _kick(b: int, i: int, t: int, p: PhysicsParams, c: EpisodeConditions) -> tuple:
-    """Searcher i's turbulent perturbation of step t: (along km, across km, track rad); zeros in calm air."""
+def _kick(step_key: np.uint64, i: int, p: PhysicsParams) -> tuple:
+    """Searcher i's turbulent perturbation of a step: (along km, across km, track rad); zeros in calm air."""
     if not p.turbulent:
         return 0.0, 0.0, 0.0
-    za, zc, zh = turbulence_normals(c.seed, c.index[b], t, i)
+    za, zc, zh = turbulence_normals(step_key, i)
     return p.turb_along * za, p.turb_cross * zc, p.turb_track * zh
 
 
@@ -253,6 +259,7 @@ def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarra
         ux, uy = uxy[b, 0], uxy[b, 1]
         if p.attrition > 0.0 or p.searcher_pd < 1.0:
             _begin(b, t, p, c, sees)
+        step_key = turbulence_key(c.seed, c.index[b], t[b]) if p.turbulent else np.uint64(0)
         for i in range(n):
             ends_only[i] = False
             if p.attrition > 0.0 and not c.alive[b, i]:
@@ -263,7 +270,7 @@ def step(sxy: np.ndarray, sh: np.ndarray, actions: np.ndarray, deltas: np.ndarra
             if moved:
                 if p.turbulent:  # turn from the commanded course, not from the track the gusts left
                     h = c.course[b, i]
-                kick = _kick(b, i, t[b], p, c)
+                kick = _kick(step_key, i, p)
                 far = simultaneous and math.hypot(x - ux, y - uy) > reach + math.hypot(kick[0], kick[1])
                 k, sxy[b, i, 0], sxy[b, i, 1], sh[b, i], c.course[b, i] = _leg(
                     x, y, h, delta, c.wind[b, 0], c.wind[b, 1], kick, p, tt[i], txy[i], simultaneous and not far)
