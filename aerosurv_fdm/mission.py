@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from aerosurv_fdm import seeds
+from aerosurv_fdm import scenario_rules, seeds
 from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig, WeatherConfig
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param, with_sections
@@ -365,9 +365,7 @@ def _check_consistency(m: Mission, loc: _Located) -> None:
     if m.learner.schedule != "constant" and m.learner.temperature_final <= 0:
         raise loc.error("learner.temperature_final", f"must be > 0 for the {m.learner.schedule} schedule")
     if m.training.scenarios:
-        from aerosurv_fdm import scenarios  # it loads scenario missions with this module: imported when used
-
-        problem = scenarios.problem(m)
+        problem = scenario_rules.problem(m, load)
         if problem is not None:
             raise loc.error(*problem)
 

@@ -11,37 +11,12 @@ episode's number, so every batch mixes them evenly and a resumed run replays the
 from __future__ import annotations
 
 import dataclasses
-import difflib
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from aerosurv_fdm import mission as mission_io
-from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig, WeatherConfig
-from aerosurv_fdm.mission import Mission, MissionError
-
-CALM = "calm"  # the reserved name of no degradation: the neutral default of every condition section
-CONDITIONS = {"weather": WeatherConfig, "sensing": SensingConfig, "comms": CommsConfig, "attrition": AttritionConfig}
-PHYSICS = ("dt_h", "area", "searchers", "actions", "ufv", "detection", "failures", "reward", "state")
-FOLDER = mission_io.MISSIONS_DIR / "scenarios"
-
-
-def known() -> list[str]:
-    """The names a `training.scenarios` entry may take: calm and the presets that are not mixtures themselves."""
-    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml") if not _is_mixture(p))]
-
-
-def _is_mixture(path: Path) -> bool:
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError):
-        return False  # not a mixture; loading it as a scenario reports what is wrong, with its line
-    return isinstance(raw, dict) and bool((raw.get("training") or {}).get("scenarios"))
-
-
-def path_of(name: str) -> Path:
-    return FOLDER / f"{name}.yaml"
+from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.scenario_rules import CALM, CONDITIONS, load_scenario
 
 
 def conditions(mission: Mission) -> dict[str, object]:
@@ -50,39 +25,7 @@ def conditions(mission: Mission) -> dict[str, object]:
 
 
 def _load(name: str) -> Mission:
-    """A scenario's mission (its own scenario list is dropped: it contributes conditions only)."""
-    return mission_io.load(path_of(name), ("training.scenarios=[]",))
-
-
-def problem(mission: Mission) -> tuple[str, str] | None:
-    """(field, what is wrong) for the first entry of `training.scenarios` that cannot be trained; None if all can."""
-    if mission.training.learner != "mappo":
-        return "training.scenarios", "a scenario mixture is a MAPPO option (training.learner: mappo)"
-    moved = [f"{s}.{f.name}" for s, cls in CONDITIONS.items() for f in dataclasses.fields(cls)
-             if getattr(getattr(mission, s), f.name) != getattr(cls(), f.name)]
-    if moved:
-        return moved[0], ("must stay neutral when training.scenarios is given: the scenarios set the training "
-                          "conditions (list a scenario instead, or 'calm')")
-    names = known()
-    for i, name in enumerate(mission.training.scenarios):
-        where = f"training.scenarios.{i}"
-        if name in mission.training.scenarios[:i]:
-            return where, f"scenario {name!r} appears twice"
-        if name not in names:
-            close = difflib.get_close_matches(name, names, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            return where, f"no scenario {name!r}{hint}; known: {', '.join(names)}"
-        if name == CALM:
-            continue
-        try:
-            scenario = _load(name)
-        except MissionError as exc:
-            return where, f"scenario {name!r} does not load: {exc}"
-        differ = [s for s in PHYSICS if getattr(scenario, s) != getattr(mission, s)]
-        if differ:
-            return where, (f"scenario {name!r} flies other physics than this mission ({', '.join(differ)} differ); "
-                           "a scenario may change only weather, sensing, comms and attrition")
-    return None
+    return load_scenario(name, mission_io.load)
 
 
 def sub_missions(mission: Mission) -> tuple[tuple[str, Mission], ...]:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from support.cli import json_tail
 
-from aerosurv_fdm import api, scenarios
+from aerosurv_fdm import api, scenario_rules, scenarios
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.learn import mappo, mappo_checkpoint
@@ -25,13 +25,13 @@ SHORT = ("failures.t_max=2",)
 
 def test_every_issue_preset_ships_with_a_comment_and_only_its_conditions_differ_from_flight_cond2():
     base = mission_mod.load("flight-cond2")
-    assert set(PRESETS) <= set(scenarios.known())
+    assert set(PRESETS) <= set(scenario_rules.known())
     for name in PRESETS:
-        path = scenarios.path_of(name)
+        path = scenario_rules.path_of(name)
         assert path.read_text().startswith("# Scenario preset"), name
         m = mission_mod.load(f"scenarios/{name}")
         assert m.name == name
-        assert all(getattr(m, s) == getattr(base, s) for s in scenarios.PHYSICS), name
+        assert all(getattr(m, s) == getattr(base, s) for s in scenario_rules.PHYSICS), name
         assert scenarios.conditions(m) != scenarios.conditions(base), name
     every = mission_mod.load("scenarios/all")
     assert (every.weather.wind_speed_ms, every.sensing.searcher_pd, every.comms.command_loss,
@@ -88,7 +88,7 @@ def test_sub_missions_carry_each_scenarios_conditions_on_the_base_physics():
     assert scenarios.conditions(subs[2][1]) == scenarios.conditions(lossy)
     for _, sub in subs:
         assert sub.mappo == base.mappo and sub.seed == base.seed and not sub.training.scenarios
-        assert all(getattr(sub, s) == getattr(base, s) for s in scenarios.PHYSICS)
+        assert all(getattr(sub, s) == getattr(base, s) for s in scenario_rules.PHYSICS)
     assert scenarios.sub_missions(mission_mod.load("flight-cond2")) == (("", mission_mod.load("flight-cond2")),)
 
 
@@ -174,7 +174,7 @@ def test_a_bad_mixture_is_one_located_line(sets, field, says, capsys):
 
 
 def test_a_bad_entry_in_a_file_names_its_line(tmp_path):
-    text = scenarios.path_of("all-weather-training").read_text().replace("late-radar", "late-radr")
+    text = scenario_rules.path_of("all-weather-training").read_text().replace("late-radar", "late-radr")
     path = tmp_path / "mix.yaml"
     path.write_text(text)
     line = next(i for i, t in enumerate(text.splitlines(), 1) if "late-radr" in t)

@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 
 from compare_backends import wilson  # noqa: E402  (tools/compare_backends.py beside this file)
 
-from aerosurv_fdm import api, scenarios  # noqa: E402
+from aerosurv_fdm import api, scenario_rules  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
 
@@ -42,7 +42,7 @@ JSBSIM_PRESETS = ("windy", "gusty")
 
 def mission_of(preset: str) -> api.Mission:
     """Calm is the base mission itself; every other preset is its scenario file."""
-    return api.load_mission("flight-cond2" if preset == scenarios.CALM else f"scenarios/{preset}")
+    return api.load_mission("flight-cond2" if preset == scenario_rules.CALM else f"scenarios/{preset}")
 
 
 def outcomes(mission: api.Mission, spec: str, seed: int, episodes: int, backend: str = "kinematic",
@@ -103,8 +103,8 @@ def criteria(table: dict) -> list[str]:
     lines = [f"- all-weather >= calm-trained on every preset: {verdict}",
              f"- worst preset: all-weather {every[worst_all]:.2f} ({worst_all}) vs calm-trained {calm[worst_calm]:.2f} "
              f"({worst_calm}): {every[worst_all] - calm[worst_calm]:+.2f} points (bar: +5)"]
-    if scenarios.CALM in table:
-        loss = calm[scenarios.CALM] - every[scenarios.CALM]
+    if scenario_rules.CALM in table:
+        loss = calm[scenario_rules.CALM] - every[scenario_rules.CALM]
         lines.append(f"- calm air: all-weather loses {loss:.2f} points (bar: at most 2)")
     return lines
 
@@ -139,9 +139,9 @@ def main() -> int:
     policies = {**{b: b for b in BASELINES}, **{k: v for k, v in trained.items() if v}}
     seeds = [int(s) for s in args.seeds.split(",")]
     presets = args.presets.split(",")
-    unknown = [x for x in presets if x not in scenarios.known()]
+    unknown = [x for x in presets if x not in scenario_rules.known()]
     if unknown:
-        p.error(f"unknown preset {unknown[0]!r}; known: {', '.join(scenarios.known())}")
+        p.error(f"unknown preset {unknown[0]!r}; known: {', '.join(scenario_rules.known())}")
     table = kinematic_table(policies, presets, seeds, args.episodes)
     jsb = []
     if args.jsbsim:

@@ -39,6 +39,8 @@ from aerosurv_fdm.api.missions import (
     mission_path,
     mission_presets,
     mission_yaml,
+    pretrained_card,
+    pretrained_teams,
 )
 from aerosurv_fdm.api.training import (
     default_run_dir,
@@ -70,5 +72,5 @@ __all__ = [
     "mission_presets", "mission_yaml", "outcome_name", "plan_sweep", "read_tlog", "replay_episodes",
     "replay_record", "run_pilot", "run_pipeline", "run_sweep", "stream_tlog", "train", "training_devices",
     "with_seed", "write_acmi", "write_html", "write_kml", "write_per_episode", "write_plan", "write_sweep_report",
-    "bench_suites", "bench_table", "leaderboard", "plan_bench", "run_bench",
+    "bench_suites", "bench_table", "leaderboard", "plan_bench", "pretrained_card", "pretrained_teams", "run_bench",
 ]

@@ -72,3 +72,19 @@ def make_policy(spec: str | Path, mission: Mission, greedy: bool = False) -> Pol
     from aerosurv_fdm.policies.resolve import make_policy as make
 
     return make(str(spec), mission, greedy=greedy)
+
+
+def pretrained_teams() -> list[dict[str, Any]]:
+    """One summary row per shipped pretrained team: what trained it and its measured evaluation."""
+    from aerosurv_fdm.policies.pretrained import summary, teams
+
+    return [summary(t) for t in teams()]
+
+
+def pretrained_card(name: str) -> dict[str, Any]:
+    """A shipped team's whole model card, after its weights' checksum is checked (one-line error if not)."""
+    from aerosurv_fdm.policies.pretrained import team
+
+    shipped = team(name)
+    shipped.verified()
+    return shipped.card

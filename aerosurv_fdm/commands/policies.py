@@ -11,8 +11,8 @@ from typing import Any
 
 import yaml
 
+from aerosurv_fdm import api
 from aerosurv_fdm.commands import common
-from aerosurv_fdm.policies.pretrained import PREFIX, Team, team, teams
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,17 +20,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("name", nargs="?", default=None, help="show this team's whole model card")
     common.add_output_options(p)
     p.set_defaults(func=main)
-
-
-def row(shipped: Team) -> dict[str, Any]:
-    """One team's line: what trained it, how long, and its measured evaluation (success with its interval)."""
-    card, ev = shipped.card, shipped.card["evaluation"]
-    return {"policy": f"{PREFIX}{shipped.name}", "mission": card["mission"], "command": card["command"],
-            "commit": card["commit"], "training_wall_s": card["training"]["wall_s"],
-            "training_cpu_s": card["training"]["cpu_s"],
-            "training_episodes": card["training"]["episodes"], "eval_seed": ev["seed"], "eval_episodes": ev["episodes"],
-            **{f"{k}_rate": ev[k]["rate"] for k in ("success", "reached", "escaped", "timeout", "flight_error")},
-            "success_wilson95": ev["success"]["wilson95"], "mean_steps_to_detection": ev["mean_steps_to_detection"]}
 
 
 def table(rows: list[dict[str, Any]]) -> str:
@@ -55,10 +44,9 @@ def table(rows: list[dict[str, Any]]) -> str:
 
 def main(args: argparse.Namespace) -> int:
     if args.name:
-        shipped = team(args.name)
-        shipped.verified()
-        common.emit(args, shipped.card, yaml.safe_dump(shipped.card, sort_keys=False, width=200).rstrip())
+        card = api.pretrained_card(args.name)
+        common.emit(args, card, yaml.safe_dump(card, sort_keys=False, width=200).rstrip())
         return 0
-    rows = [row(t) for t in teams()]
+    rows = api.pretrained_teams()
     common.emit(args, {"policies": rows}, table(rows))
     return 0

@@ -88,3 +88,14 @@ def team(spec: str) -> Team:
 def teams() -> list[Team]:
     """Every shipped team, sorted by name."""
     return [team(name) for name in names()]
+
+
+def summary(shipped: Team) -> dict[str, Any]:
+    """One team's line: what trained it, how long, and its measured evaluation (success with its interval)."""
+    card, ev = shipped.card, shipped.card["evaluation"]
+    return {"policy": f"{PREFIX}{shipped.name}", "mission": card["mission"], "command": card["command"],
+            "commit": card["commit"], "training_wall_s": card["training"]["wall_s"],
+            "training_cpu_s": card["training"]["cpu_s"],
+            "training_episodes": card["training"]["episodes"], "eval_seed": ev["seed"], "eval_episodes": ev["episodes"],
+            **{f"{k}_rate": ev[k]["rate"] for k in ("success", "reached", "escaped", "timeout", "flight_error")},
+            "success_wilson95": ev["success"]["wilson95"], "mean_steps_to_detection": ev["mean_steps_to_detection"]}
