@@ -30,10 +30,11 @@ FOLDER = data_dir("missions") / "scenarios"
 
 def known() -> list[str]:
     """The names a `training.scenarios` entry may take: calm and the presets that are not mixtures themselves."""
-    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml") if not _is_mixture(p))]
+    return [CALM, *sorted(p.stem for p in FOLDER.glob("*.yaml") if not is_mixture(p))]
 
 
-def _is_mixture(path: Path) -> bool:
+def is_mixture(path: Path) -> bool:
+    """Whether a mission file is a training mixture (`training.scenarios`), not itself a scenario."""
     try:
         raw = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError):

@@ -196,8 +196,8 @@ def test_the_psev_loop_sees_the_python_sentinels_picture():
     scene = Scene(world.deltas, world.params, 600.0, m.reward.r, world.params.diameter,
                   radar_of(m.sensing, world.params.ufv_step))
     log = UpdateLogBuffers(np.empty((0, grid.inputs)), np.empty(0, np.int64), np.empty(0))
-    log_s, log_a, _, count = train_chunk(Tables.zeros(grid).arrays(), WorldArrays.of(truth, world.conditions), scene, draws,
-                                         grid.shape(), PsevRates(eta=0.0, gamma=0.9), grid.scratch(), log)
+    log_s, log_a, _, count = train_chunk(Tables.zeros(grid).arrays(), WorldArrays.of(truth, world.conditions), scene,
+                                         draws, grid.shape(), PsevRates(eta=0.0, gamma=0.9), grid.scratch(), log)
     taus, at = truth.t.copy(), 0
     for e in range(3):  # the log holds each episode's decisions last step first: replay them in order
         tau = int(taus[e])

@@ -81,6 +81,7 @@ def main() -> int:
     trained = json.loads(args.train_json.read_text().strip().splitlines()[-1])
     mission_name = args.mission or yaml.safe_load((args.run_dir / "mission.yaml").read_text())["name"]
     folder = root() / args.name
+    api.load_mission(mission_name)  # a wrong --mission is refused before anything is written
     if (folder / CARD).exists():
         raise AerosurvError(f"{folder / CARD} exists; remove the folder to pack {args.name!r} again")
     meta = pack(args.run_dir, folder)
@@ -95,7 +96,11 @@ def main() -> int:
                      "machine": "2 cores shared with other jobs; one torch thread (the trainer's own)"},
     }
     (folder / CARD).write_text(yaml.safe_dump(card, sort_keys=False))
-    card["evaluation"] = measured(args.name, mission_name, args.episodes, args.seed)
+    try:
+        card["evaluation"] = measured(args.name, mission_name, args.episodes, args.seed)
+    except BaseException:
+        (folder / CARD).unlink()  # no half-made team: the next run packs it again
+        raise
     if args.note:
         card["note"] = args.note
     (folder / CARD).write_text(yaml.safe_dump(card, sort_keys=False, width=200))

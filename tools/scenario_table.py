@@ -130,7 +130,8 @@ def main() -> int:
     p.add_argument("--presets", default=",".join(PRESETS), help="comma-separated presets (calm = flight-cond2)")
     p.add_argument("--seeds", default="1001,1002,1003", help="comma-separated evaluation root seeds")
     p.add_argument("--episodes", type=int, default=1000, help="kinematic episodes per seed")
-    p.add_argument("--jsbsim", action="store_true", help="also fly intercept and MAPPO on windy and gusty in JSBSim")
+    p.add_argument("--jsbsim", action="store_true",
+                   help="also fly intercept and the all-weather MAPPO team on windy and gusty in JSBSim")
     p.add_argument("--jsbsim-episodes", type=int, default=200)
     p.add_argument("--workers", type=int, default=1, help="Ray workers for the JSBSim flights")
     p.add_argument("--out", type=Path, help="write the JSON record here (and the markdown table beside it)")
@@ -145,7 +146,7 @@ def main() -> int:
     table = kinematic_table(policies, presets, seeds, args.episodes)
     jsb = []
     if args.jsbsim:
-        flown = {k: v for k, v in policies.items() if k == "intercept" or k.startswith("MAPPO")}
+        flown = {k: v for k, v in policies.items() if k in ("intercept", "MAPPO all-weather")}
         jsb = jsbsim_table(flown, seeds[0], args.jsbsim_episodes, args.workers)
     text = markdown(table, jsb, f".venv/bin/python tools/scenario_table.py {' '.join(sys.argv[1:])}")
     print(text)

@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from aerosurv_fdm import parallel
 from aerosurv_fdm.bench import cells as cells_mod
@@ -25,8 +25,12 @@ from aerosurv_fdm.bench.suites import Suite, SuiteError
 from aerosurv_fdm.compiled import deferred_interrupt
 from aerosurv_fdm.errors import AerosurvError, require
 from aerosurv_fdm.learn.checkpoint import CheckpointError
+from aerosurv_fdm.scenario_rules import CONDITIONS
 from aerosurv_fdm.seeds import SPACE
 from aerosurv_fdm.storage import mission_hash
+
+if TYPE_CHECKING:
+    from aerosurv_fdm.mission import Mission
 
 
 def commit() -> str:
@@ -52,7 +56,12 @@ def _resolve(spec: str, suite: Suite) -> list[tuple[Any, str]]:
 
     made: list[tuple[Any, str]] = []
     errors: list[AerosurvError] = []
+    built: dict[str, tuple[Any, str]] = {}  # one policy per mission that differs in more than its conditions
     for scenario in suite.scenarios:
+        key = _policy_key(scenario.mission)
+        if key in built:
+            made.append(built[key])
+            continue
         try:
             made.append((make_policy(spec, scenario.mission), ""))
         except CheckpointError as exc:
@@ -60,9 +69,17 @@ def _resolve(spec: str, suite: Suite) -> list[tuple[Any, str]]:
         except AerosurvError as exc:
             errors.append(exc)
             made.append((None, str(exc)))
+        built[key] = made[-1]
     if errors and len(errors) == len(suite.scenarios):
         raise errors[0]
     return made
+
+
+def _policy_key(mission: Mission) -> str:
+    """What building a policy may read of a mission: everything but its name and its operating conditions
+    (a policy sees only states, so the weather presets of one base mission share one policy, loaded once)."""
+    sections = [k for k in mission.to_dict() if k not in (*CONDITIONS, "name")]
+    return mission_hash(mission, sections)
 
 
 def plan(suite: Suite, specs: list[str], seeds: list[int], episodes: int, backend: str) -> list[Cell]:

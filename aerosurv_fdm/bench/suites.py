@@ -19,6 +19,7 @@ from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.resources import data_dir
+from aerosurv_fdm.scenario_rules import is_mixture
 
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
 ENTRY_KEYS = ("mission", "name", "set")
@@ -134,7 +135,7 @@ def _entry(entry: Any, where: str, base: Path | None) -> list[Scenario]:
         if "name" in entry:
             raise SuiteError(f"{where}: a `*` entry names its scenarios after the presets; drop `name:`")
         folder = data_dir("missions")
-        found = sorted(folder.glob(f"{source}.yaml"))
+        found = [p for p in sorted(folder.glob(f"{source}.yaml")) if not is_mixture(p)]  # a mixture trains, not flies
         return [_scenario(p.relative_to(folder).with_suffix("").as_posix(), str(p), p.stem, overrides, where)
                 for p in found]
     label = entry.get("name") or (Path(source).stem + (" " + " ".join(overrides) if overrides else ""))
