@@ -32,8 +32,12 @@ def test_every_shipped_suite_loads_with_its_missions():
     assert {s.mission.searchers.count for s in teams.scenarios} == {2, 3, 4, 6, 8}
     assert {s.mission.ufv.speed_kmh / s.mission.searchers.speed_kmh for s in teams.scenarios} == {1.0, 1.5, 2.0}
     assert suites.load_suite("flight").backend == "jsbsim"
-    weather = suites.load_suite("weather")  # whatever missions/scenarios/ holds now, possibly nothing
-    assert all(s.source.startswith("scenarios/") for s in weather.scenarios)
+    weather = suites.load_suite("weather")  # calm air, then whatever missions/scenarios/ holds now
+    assert weather.scenarios[0].name == "calm" and weather.scenarios[0].source == "flight-cond2"
+    assert all(s.source.startswith("scenarios/") for s in weather.scenarios[1:])
+    assert not any(s.mission.training.scenarios for s in weather.scenarios)  # a training mixture is no scenario
+    assert {"windy", "gusty", "storm", "noisy-radar", "late-radar", "lossy-link", "attrition", "all"} <= {
+        s.name for s in weather.scenarios}
 
 
 @pytest.mark.parametrize("text, message", [

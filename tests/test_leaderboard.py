@@ -27,10 +27,11 @@ def test_the_readme_table_is_what_the_committed_bench_json_produces():
     assert (RESULTS / "report.md").read_text(encoding="utf-8") == report.markdown(bench)
 
 
-def test_the_committed_bench_is_the_paper_suite_with_the_baselines_on_three_seeds():
+def test_the_committed_bench_is_the_headline_suite_with_baselines_and_shipped_teams_on_three_seeds():
     bench = json.loads((RESULTS / "bench.json").read_text(encoding="utf-8"))
-    assert bench["suite"] == "paper" and len(bench["seeds"]) >= 3
+    assert bench["suite"] == "headline" and len(bench["seeds"]) >= 3
     assert {"random", "pursuit", "intercept", "encircle"} <= set(bench["policies"])
+    assert {team["policy"] for team in api.pretrained_teams()} <= set(bench["policies"])
     assert len(bench["rows"]) == len(bench["policies"]) * len(bench["seeds"]) * len(bench["scenarios"])
     assert all(r["commit"] and not r["commit"].endswith("-dirty") for r in bench["rows"] if r["applicable"])
 
