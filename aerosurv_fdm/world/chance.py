@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
-from aerosurv_fdm.world.episodes import _GOLDEN, _mix, counter_uniform, stream_key
+from aerosurv_fdm.world.episodes import _GOLDEN, _mix, counter_table, counter_uniform, stream_key
 
 if TYPE_CHECKING:
     from aerosurv_fdm.conditions import WeatherConfig
@@ -78,9 +78,9 @@ def turbulence_normals(step_key: np.uint64, i: int) -> tuple:
 
 def lost_commands(seed: int, index: np.ndarray, t: np.ndarray, n: int, loss: float) -> np.ndarray:
     """(B, n) bool: the commands lost in the current step of each episode (array form of `command_lost`)."""
-    s = np.uint64(seed & 0xFFFFFFFFFFFFFFFF)
-    return np.array([[command_lost(s, int(e), int(k), i, loss) for i in range(n)] for e, k in zip(index, t)],
-                    dtype=np.bool_).reshape(len(index), n)
+    if loss <= 0.0:
+        return np.zeros((len(index), n), dtype=np.bool_)
+    return counter_table(seed, COMMS, index, t, n) < loss
 
 
 def loss_times(seed: int, index: np.ndarray, n: int, rate_per_step: float) -> np.ndarray:
@@ -95,8 +95,7 @@ def wind_from_rad(weather: WeatherConfig, seed: int, index: np.ndarray) -> np.nd
     fixed direction, or (wind_from: random) a uniform direction per episode."""
     if weather.wind_from == "fixed":
         return np.full(len(index), math.radians(weather.wind_from_deg))
-    s = np.uint64(seed & 0xFFFFFFFFFFFFFFFF)
-    return np.array([2.0 * math.pi * counter_uniform(s, WEATHER, int(e), 0, 0) for e in index])
+    return 2.0 * math.pi * counter_table(seed, WEATHER, index, 0, 1)[:, 0]
 
 
 def wind_velocity_ms(weather: WeatherConfig, seed: int, index: np.ndarray) -> np.ndarray:

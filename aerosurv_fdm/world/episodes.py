@@ -64,6 +64,14 @@ def _uniforms(seed: np.uint64, stream: np.uint64, index: np.ndarray, t: np.ndarr
             out[b, i] = counter_uniform(seed, stream, index[b], t[b], i)
 
 
+def counter_table(seed: int, stream: np.uint64, index: np.ndarray, t: np.ndarray | int, n: int) -> np.ndarray:
+    """(B, n) `counter_uniform(seed, stream, index[b], t[b], i)` in one compiled call (t: per episode or one step)."""
+    out = np.empty((len(index), n))
+    _uniforms(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), stream, np.ascontiguousarray(index, dtype=np.int64),
+              np.ascontiguousarray(np.broadcast_to(t, len(index)), dtype=np.int64), out)
+    return out
+
+
 def decision_uniforms(seed: int, index: np.ndarray, t: np.ndarray, n: int) -> np.ndarray:
     """One uniform in [0, 1) per searcher (B, n) for the decision at step t[b] of episode index[b].
 
@@ -71,10 +79,7 @@ def decision_uniforms(seed: int, index: np.ndarray, t: np.ndarray, n: int) -> np
     decision its own number however episodes are batched, ordered or spread over workers, so a
     stochastic policy plays the same episode the same way on any backend and any worker count.
     """
-    out = np.empty((len(index), n))
-    _uniforms(np.uint64(seed & 0xFFFFFFFFFFFFFFFF), stream_key("policy"),
-              np.ascontiguousarray(index, dtype=np.int64), np.ascontiguousarray(t, dtype=np.int64), out)
-    return out
+    return counter_table(seed, stream_key("policy"), index, t, n)
 
 
 def draw_episodes(gen: np.random.Generator, n: int, seed: int = 0, first: int = 0) -> Episodes:
