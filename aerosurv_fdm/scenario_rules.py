@@ -1,11 +1,7 @@
 """Which scenario mixtures can be trained (`training.scenarios`): the names, and the check mission loading runs.
 
-Why: an all-weather team must meet every operating condition in every batch, not one after another
-(it would forget the first). A scenario contributes only its operating-condition sections (weather,
-sensing, comms, attrition); everything else is the base mission's. A scenario file whose physics
-differ from the base is refused: the team would learn a world it is never evaluated in. Episode k
-of a run flies in scenario k mod S (S scenarios, in the listed order), a pure function of the
-episode's number, so every batch mixes them evenly and a resumed run replays the same split.
+Why here: mission loading runs this check (a bad entry is one located line), so it must not import the
+mission loader; `scenarios` builds the sub-missions from the names this module accepts.
 """
 
 from __future__ import annotations

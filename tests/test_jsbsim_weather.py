@@ -7,26 +7,12 @@ import math
 
 import numpy as np
 import pytest
+from support.jsbsim_quiet import load
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.world import chance
 from aerosurv_fdm.world.base import Episodes
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld, turbulence_seed
-
-# Three searchers far from the centre, the UFV never seen nor ending (as in test_jsbsim_world).
-QUIET = (
-    "searchers.positions_km=[[250, -80], [-60, 240], [-200, -150]]",
-    "searchers.start_heading=explicit",
-    "searchers.headings_deg=[100, -30, 200]",
-    "detection.radius_km=0.001",
-    "failures.reached=false",
-    "failures.escaped=false",
-    "failures.t_max=1000",
-)
-
-
-def load(*extra: str) -> mission_mod.Mission:
-    return mission_mod.load("smoke", QUIET + extra)
 
 
 def episodes(index: list[int], seed: int = 7) -> Episodes:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from support.jsbsim_quiet import load
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.mission import MissionError
@@ -14,22 +15,8 @@ from aerosurv_fdm.world.jsbsim.errors import FlightError
 from aerosurv_fdm.world.jsbsim.world import JsbsimWorld
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
-# Three searchers far from the centre (north rotation up to ~2.5 deg), the UFV never seen nor ending.
-QUIET = (
-    "searchers.positions_km=[[250, -80], [-60, 240], [-200, -150]]",
-    "searchers.start_heading=explicit",
-    "searchers.headings_deg=[100, -30, 200]",
-    "detection.radius_km=0.001",
-    "failures.reached=false",
-    "failures.escaped=false",
-    "failures.t_max=1000",
-)
 EPISODE = Episodes(np.array([0.3]), np.array([2.5]))
 ACTION_OF = {-90.0: 0, -45.0: 1, 0.0: 2, 45.0: 3, 90.0: 4}
-
-
-def load(*extra: str) -> mission_mod.Mission:
-    return mission_mod.load("smoke", QUIET + extra)
 
 
 @pytest.fixture(scope="module")

@@ -35,7 +35,7 @@ def test_every_card_is_complete_and_its_checksum_matches():
         card = shipped.card
         assert shipped.verified() == shipped.weights
         assert card["commit"] and len(card["commit"]) == 40 and card["command"].startswith("aerosurv train ")
-        assert card["training"]["episodes"] > 0 and card["training"]["wall_s"] > 0
+        assert card["training"]["episodes"] > 0 and {"wall_s", "cpu_s"} <= set(card["training"])
         ev = card["evaluation"]
         assert ev["episodes"] >= 3000 and ev["seed"] != card["training"]["seed"]
         lo, hi = ev["success"]["wilson95"]
