@@ -35,6 +35,8 @@ REPLACED = {  # fields of earlier missions -> what to write instead (a one-line 
     "jsbsim.wind_speed_ms": "'weather.wind_speed_ms', which now applies to both worlds",
     "jsbsim.wind_from_deg": "'weather.wind_from_deg', which now applies to both worlds",
 }
+HASH_QUIET = {"state.observation": "paper"}  # fields added after runs were hashed: left out of a mission's hash
+# (storage.mission_hash) while at this value, so those runs still resume and their cards still match
 
 
 class MissionError(AerosurvError, ValueError):
@@ -120,6 +122,9 @@ class RewardConfig:
 class StateConfig:
     condition: int = param(2, choices=(1, 2), doc="1: (d, theta, phi); 2: plus (d_j, theta_j) of the others")
     distance_scale_km: float = param(600.0, lo=0.0, lo_open=True, doc="distance normalisation")
+    observation: str = param("paper", choices=("paper", "rich"), doc="paper: the paper's state; rich: the paper's "
+                             "entries, then teammates' headings, own place in the area, elapsed time and the radar "
+                             "track's age (sentinel.state_size)")
 
 
 @dataclass(frozen=True)

@@ -135,6 +135,16 @@ def _sense_row(radar: Radar, tr: Track, b: int, seed: np.uint64, index: int, t: 
 
 
 @numba.njit(cache=True)
+def picture_age(radar: Radar, tr: Track, b: int, t: int) -> int:
+    """Steps between row b's step t and the true step its picture shows: the steps since the last successful
+    scan plus the latency (a report before step `latency` shows step 0); 0 for the neutral radar, whose
+    picture is the truth of step t. Read after `sense_into` has advanced the row to t."""
+    if not radar.active:
+        return 0
+    return t - max(tr.report_t[b] - radar.latency, 0)
+
+
+@numba.njit(cache=True)
 def sense_into(radar: Radar, tr: Track, seed: np.uint64, index: np.ndarray, t: np.ndarray, uxy: np.ndarray,
                uh: np.ndarray, outcome: np.ndarray, ended: bool) -> None:
     """Advance every row to its step t[b] and write its picture into tr.xy, tr.h; rows whose episode has

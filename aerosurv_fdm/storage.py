@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO
 
-from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.mission import HASH_QUIET, Mission
 
 
 def atomic_write(path: Path, write: Callable[[IO[bytes]], object]) -> None:
@@ -44,8 +44,13 @@ def mission_hash(mission: Mission, sections: Iterable[str] | None = None) -> str
 
     A checkpoint stores the hash of the sections that define what it learnt, so a change of those
     sections (and only those) makes a resume refuse it; the layout is pinned by tests, because
-    checkpoints written by earlier versions carry it.
+    checkpoints written by earlier versions carry it. A field added later is left out while at its
+    `mission.HASH_QUIET` value, so the hash of every mission that does not use it stays what it was.
     """
     data = mission.to_dict()
+    for dotted, quiet in HASH_QUIET.items():
+        section, _, name = dotted.partition(".")
+        if data[section].get(name) == quiet:
+            del data[section][name]
     chosen = data if sections is None else {k: data[k] for k in sections}
     return hashlib.sha256(json.dumps(chosen, sort_keys=True).encode()).hexdigest()

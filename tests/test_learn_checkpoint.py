@@ -136,6 +136,7 @@ def _write_old_layout(path, mission, tables, meta) -> None:
     """A format-2 checkpoint (weights as non-zero rows) laid out by hand with numpy, json and hashlib only:
     what a run folder written before the learner frame holds, independent of checkpoint.save."""
     data = mission.to_dict()
+    del data["state"]["observation"]  # a field added later: earlier versions never wrote it
     digest = hashlib.sha256(json.dumps({k: data[k] for k in OLD_LEARNT}, sort_keys=True).encode()).hexdigest()
     cells = np.flatnonzero(tables.e_cnt).astype(np.int64)
     rows = tables.w.any(axis=1)

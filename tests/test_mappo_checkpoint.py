@@ -110,6 +110,7 @@ def test_a_checkpoint_in_the_old_layout_resumes_as_the_new_one_does(trained, tmp
     data = torch.load(run / mappo_checkpoint.FILENAME, map_location="cpu", weights_only=True)
     meta = json.loads(data["meta"])
     sections = mission.to_dict()
+    del sections["state"]["observation"]  # a field added later: earlier versions never wrote it
     meta["mission_hash"] = hashlib.sha256(json.dumps({k: sections[k] for k in OLD_SECTIONS},
                                                      sort_keys=True).encode()).hexdigest()
     old = tmp_path / "old"

@@ -148,3 +148,36 @@ def test_mavlink_flights_reset_a_memory_policy_per_episode(user_module, guidance
     summary = fly(mission, policy, FlyOptions(guidance=guidance), 3, seed=2, backend="kinematic")
     assert cls.resets == [1, 1, 1]  # before each episode's first decision, one row
     assert [int(s[0]) for s in cls.steps_at_reset] == list(summary["steps"][:2])  # it had counted the last one
+
+
+CLOCK = "support.memory_policies:StepClock"
+
+
+def test_a_memory_policy_restarts_its_count_every_episode_in_evaluate():
+    """Batches of 40 of 100 episodes: every decision's count since the reset matches the episode's clock."""
+    mission = load("smoke", ("state.observation=rich",))
+    policy = resolve.make_policy(CLOCK, mission)
+    api.evaluate_policy(mission, policy, episodes=100, seed=4, chunk=40)
+    assert policy.resets == 3 and policy.checked > 300 and policy.mismatches == 0
+
+
+def test_a_memory_policy_restarts_its_count_every_episode_in_the_env():
+    """The env's user resets the policy at each env.reset (`policies.start_episodes`); the env's own
+    observation clock restarts with it, episode after episode."""
+    from aerosurv_fdm.env import parallel_env
+    from aerosurv_fdm.policies import start_episodes
+
+    env = parallel_env("smoke", overrides=("state.observation=rich",))
+    policy = resolve.make_policy(CLOCK, env.mission)
+    assert env.observation_space("searcher_0").shape == (7 + 2 + 4,)
+    lengths = []
+    for episode in range(4):
+        obs, _ = env.reset(seed=9 if episode == 0 else None)
+        start_episodes(policy, np.ones(1, dtype=bool))
+        steps = 0
+        while env.agents:
+            states = np.stack([obs[a] for a in env.possible_agents])[None]
+            obs, *_ = env.step(dict(zip(env.possible_agents, policy.act(states, np.zeros((1, 3)))[0])))
+            steps += 1
+        lengths.append(steps)
+    assert policy.resets == 4 and policy.checked == sum(lengths) and policy.mismatches == 0

@@ -131,11 +131,11 @@ class Batch:
 class Nets(nn.Module):
     """Actor, critic and the value normaliser: one state_dict."""
 
-    def __init__(self, n_actions: int, hidden: int, embed: int, seed: int) -> None:
+    def __init__(self, n_actions: int, hidden: int, embed: int, seed: int, rich: bool = False) -> None:
         super().__init__()
         gen = torch.Generator().manual_seed(int(_seed_generator(seed, _INIT_STREAM).integers(2**62)))
-        self.actor = Actor(n_actions, hidden, embed, gen)
-        self.critic = Critic(hidden, embed, gen)
+        self.actor = Actor(n_actions, hidden, embed, gen, rich)
+        self.critic = Critic(hidden, embed, gen, rich)
         self.vnorm = RunningNorm()
 
     def value(self, own: torch.Tensor, mates: torch.Tensor, searchers: torch.Tensor,
@@ -163,7 +163,7 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
         world_state = torch.as_tensor(np.repeat(world_state[idx], n, axis=0), dtype=torch.float32, device=device)
         u = torch.as_tensor(decision_uniforms(seed, episodes.index[idx], truth.t[idx], n).reshape(-1),
                             dtype=torch.float32, device=device)
-        own, mates = features(states)
+        own, mates = features(states, nets.actor.rich)
         with torch.no_grad():
             logp_all = torch.log_softmax(nets.actor(own, mates), dim=1)
             actions = inverse_cdf(logp_all.exp(), u)
@@ -260,7 +260,8 @@ class MappoTrainer:
         torch.set_num_threads(self.threads)
         cfg = mission.mappo
         self.subs = scenarios.sub_missions(mission)  # (name, mission) per scenario of the mixture; one if none
-        self.nets = Nets(len(mission.actions.deltas_deg), cfg.hidden, cfg.embed, mission.seed).to(self.device)
+        self.nets = Nets(len(mission.actions.deltas_deg), cfg.hidden, cfg.embed, mission.seed,
+                         mission.state.observation == "rich").to(self.device)
         self.optimiser = torch.optim.Adam(self.nets.parameters(), lr=cfg.lr, eps=1e-5)
 
     def intro(self) -> None:

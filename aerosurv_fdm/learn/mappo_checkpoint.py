@@ -3,8 +3,9 @@
 Why: a run folder may come from anyone, so it is read with `torch.load(weights_only=True)` (tensors,
 numbers, strings, lists and dicts only) and checked before use: the format name and version, a
 SHA-256 over every tensor (a flipped byte is rejected, not flown), and what the network's inputs
-mean (the state condition, the distance scale and the action set: the `interface`). The team size
-is not part of the interface, since the teammate encoder takes any number of teammates. The mission
+mean (the state condition, the distance scale, the observation and the action set: the `interface`; a
+checkpoint from before `state.observation` read the paper's). The team size is not part of the
+interface, since the teammate encoder takes any number of teammates. The mission
 hash (every section that defines what was learnt) is checked on resume only: evaluating a policy
 under other physics (another detection rule, UFV law or team size) is a legitimate experiment.
 """
@@ -38,7 +39,13 @@ def mission_hash(mission: Mission) -> str:
 def interface(mission: Mission) -> dict[str, Any]:
     """What the actor's inputs and outputs mean: it may act in any mission with the same interface."""
     return {"condition": mission.state.condition, "distance_scale_km": mission.state.distance_scale_km,
-            "deltas_deg": list(mission.actions.deltas_deg)}
+            "deltas_deg": list(mission.actions.deltas_deg), "observation": mission.state.observation}
+
+
+def observation(meta: dict[str, Any]) -> str:
+    """The observation a checkpoint's actor reads: 'paper' for those written before `state.observation`."""
+    have = meta.get("interface")
+    return have.get("observation", "paper") if isinstance(have, dict) else "paper"
 
 
 def file_of(path: Path) -> Path:
@@ -97,6 +104,8 @@ def load(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
 def check_interface(path: Path, meta: dict[str, Any], mission: Mission) -> None:
     """Refuse a policy whose inputs or actions would mean something else in `mission`."""
     have, want = meta.get("interface"), interface(mission)
+    if isinstance(have, dict):
+        have = {**have, "observation": observation(meta)}
     if have != want:
         diff = ", ".join(f"{k} {have.get(k) if isinstance(have, dict) else None} vs {v}"
                          for k, v in want.items() if not isinstance(have, dict) or have.get(k) != v)

@@ -7,6 +7,10 @@ Why these shapes:
 - Teammates are a set, not a list: each teammate's (d_j, theta_j) pair, with the UFV as seen from
   that teammate, goes through one small encoder and the embeddings are pooled (mean and max), so
   the output does not depend on their order and the same weights take any team size (DeepSets).
+- The rich observation (`state.observation: rich`, `sentinel.state_size`) adds each teammate's heading
+  relative to the host's to that teammate's row (its sine and cosine: RICH_MATE) and the host's own extras
+  (distance from the area centre, the centre's bearing as sine and cosine, elapsed time, radar-track age:
+  RICH_OWN) to the host's own part; the paper's features stay as they are.
 - The critic is used in training only, so it may read the world's truth: every searcher's position
   and heading, the UFV's, its destination and the time. Its value is per searcher (Eq. 1 rewards
   differ per searcher on a failure).
@@ -23,6 +27,9 @@ OWN = 5  # d, sin/cos theta, sin/cos phi
 MATE = 5  # d_j, sin/cos theta_j, the UFV minus the teammate (x, y) in the host's frame
 SEARCHER = 4  # x, y (/ distance scale), cos h, sin h: a searcher in the critic's joint state
 WORLD = 7  # UFV x, y, cos, sin; destination x, y; t / t_max
+RICH_OWN = 5  # rich: centre distance, sin/cos of the centre's bearing, elapsed time, track age
+RICH_MATE = 2  # rich: sin/cos of the teammate's heading relative to the host's
+RICH_GLOBAL = 4  # rich: entries after the teammates' headings (sentinel.RICH_GLOBAL)
 
 
 def _angle(x: torch.Tensor) -> torch.Tensor:
@@ -44,12 +51,20 @@ def mate_features(states: torch.Tensor) -> torch.Tensor:
     return torch.stack([d, theta.sin(), theta.cos(), ux - d * theta.cos(), uy - d * theta.sin()], dim=2)
 
 
-def features(states: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """What both networks read of a sentinel state (M, k): (own (M, OWN), teammates (M, J, MATE)).
+def features(states: torch.Tensor, rich: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+    """What both networks read of a sentinel state (M, k): (own (M, OWN), teammates (M, J, MATE)), with
+    RICH_OWN and RICH_MATE more columns for the rich observation (k = 3 + 2J + J + RICH_GLOBAL).
 
     Computed once per rollout batch, not once per minibatch pass: it has no weights.
     """
-    return own_features(states), mate_features(states)
+    if not rich:
+        return own_features(states), mate_features(states)
+    mates = (states.shape[1] - 3 - RICH_GLOBAL) // 3
+    paper, headings, extra = states[:, :3 + 2 * mates], states[:, 3 + 2 * mates:3 + 3 * mates], states[:, -RICH_GLOBAL:]
+    bearing, heading = _angle(extra[:, 1]), _angle(headings)
+    own = torch.cat([own_features(paper), torch.stack([extra[:, 0], bearing.sin(), bearing.cos(), extra[:, 2],
+                                                       extra[:, 3]], dim=1)], dim=1)
+    return own, torch.cat([mate_features(paper), torch.stack([heading.sin(), heading.cos()], dim=2)], dim=2)
 
 
 def mlp(sizes: list[int], generator: torch.Generator, out_gain: float) -> nn.Sequential:
@@ -84,13 +99,22 @@ class SetEncoder(nn.Module):
         return torch.cat([h.mean(dim=1), h.amax(dim=1)], dim=1)
 
 
-class Actor(nn.Module):
-    """`features` of sentinel states -> action logits (M, A), for any number J of teammates."""
+def sizes(rich: bool) -> tuple[int, int]:
+    """(own, teammate) feature widths of `features` for the paper's or the rich observation."""
+    return (OWN + RICH_OWN, MATE + RICH_MATE) if rich else (OWN, MATE)
 
-    def __init__(self, n_actions: int, hidden: int, embed: int, generator: torch.Generator) -> None:
+
+class Actor(nn.Module):
+    """`features` of sentinel states -> action logits (M, A), for any number J of teammates. `rich`: it reads
+    the rich observation (its `features(states, actor.rich)`)."""
+
+    def __init__(self, n_actions: int, hidden: int, embed: int, generator: torch.Generator,
+                 rich: bool = False) -> None:
         super().__init__()
-        self.mates = SetEncoder(MATE, embed, generator)
-        self.body = mlp([OWN + 2 * embed, hidden, hidden, n_actions], generator, 0.01)
+        own, mate = sizes(rich)
+        self.rich = rich
+        self.mates = SetEncoder(mate, embed, generator)
+        self.body = mlp([own + 2 * embed, hidden, hidden, n_actions], generator, 0.01)
 
     def forward(self, own: torch.Tensor, mates: torch.Tensor) -> torch.Tensor:
         return self.body(torch.cat([own, self.mates(mates)], dim=1))
@@ -100,11 +124,12 @@ class Critic(nn.Module):
     """(`features` of the sentinel state, searchers (M, n, SEARCHER) with the host first, world (M, WORLD))
     -> value (M,)."""
 
-    def __init__(self, hidden: int, embed: int, generator: torch.Generator) -> None:
+    def __init__(self, hidden: int, embed: int, generator: torch.Generator, rich: bool = False) -> None:
         super().__init__()
-        self.mates = SetEncoder(MATE, embed, generator)
+        own, mate = sizes(rich)
+        self.mates = SetEncoder(mate, embed, generator)
         self.others = SetEncoder(SEARCHER + 2, embed, generator)
-        self.body = mlp([OWN + SEARCHER + WORLD + 4 * embed, hidden, hidden, 1], generator, 1.0)
+        self.body = mlp([own + SEARCHER + WORLD + 4 * embed, hidden, hidden, 1], generator, 1.0)
 
     def forward(self, own: torch.Tensor, mates: torch.Tensor, searchers: torch.Tensor,
                 world: torch.Tensor) -> torch.Tensor:

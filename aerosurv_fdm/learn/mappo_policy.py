@@ -28,8 +28,8 @@ def inverse_cdf(probs: torch.Tensor, uniforms: torch.Tensor) -> torch.Tensor:
 
 def build_actor(meta: dict) -> Actor:
     """An actor of the architecture recorded in a checkpoint (weights loaded separately)."""
-    arch = meta["architecture"]
-    return Actor(arch["n_actions"], arch["hidden"], arch["embed"], torch.Generator().manual_seed(0))
+    arch, rich = meta["architecture"], mappo_checkpoint.observation(meta) == "rich"
+    return Actor(arch["n_actions"], arch["hidden"], arch["embed"], torch.Generator().manual_seed(0), rich)
 
 
 class MappoPolicy:
@@ -43,7 +43,7 @@ class MappoPolicy:
         """Action probabilities (..., A) for states (..., k)."""
         flat = torch.from_numpy(np.ascontiguousarray(states, dtype=np.float64).reshape(-1, states.shape[-1]))
         with torch.no_grad():
-            probs = torch.softmax(self.actor(*features(flat)), dim=1)
+            probs = torch.softmax(self.actor(*features(flat, self.actor.rich)), dim=1)
         return probs.numpy().reshape(*states.shape[:-1], -1)
 
     def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ import numpy as np
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.learn.prefetch import AHEAD, prefetch_row
-from aerosurv_fdm.mission import Mission
+from aerosurv_fdm.mission import Mission, MissionError
 from aerosurv_fdm.sentinel import state_size
 
 ETA_SAMPLES = 4001  # uniform random states for the automatic learning rate (odd: a true median)
@@ -63,6 +63,12 @@ class RbfGrid:
 
     @classmethod
     def from_mission(cls, mission: Mission) -> RbfGrid:
+        """The grid of the mission's paper state; a MissionError for the rich observation, whose extra inputs
+        would multiply the units by centres_per_input per entry (10^13 and more for three searchers)."""
+        if mission.state.observation != "paper":
+            raise MissionError(f"{mission.name}: field 'state.observation': PSw/EV reads the paper's state only "
+                               "(its RBF grid is sized to it); use state.observation: paper, or MAPPO or a rule "
+                               "with the rich one")
         n = mission.searchers.count
         inputs = state_size(mission.state.condition, n)
         lr = mission.learner

@@ -106,12 +106,12 @@ class EncirclePolicy:
         fa = u.a1 * u.dth1_km + u.b1 if u.far_field == "continuous" else u.b1
         self.law = (fa, u.a2, u.b2, u.dth2_km)
         # the net needs a UFV the team can turn, and teammates in the state (condition 2) to build it from
-        self.net = fa < u.b2 * mission.searchers.count and self.sentinel.size > 3
+        self.net = fa < u.b2 * mission.searchers.count and self.sentinel.paper > OWN_SIZE
         self.spread, self.lean = math.radians(spread_deg), math.radians(lean_deg)
         self.ring, self.ahead, self.attack, self.gap = ring_km, ahead_km, attack_km, math.radians(gap_deg)
 
     def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
-        p, u, team = team_picture(states, self.sentinel.scale)
+        p, u, team = team_picture(states[..., :self.sentinel.paper], self.sentinel.scale)  # the paper's entries
         v = self.v_u * u
         attack_aim = lead_point(p[..., 0], p[..., 1], v[..., 0], v[..., 1], self.v_u, self.v_s, self.r)
         if not self.net:
