@@ -11,6 +11,7 @@ from aerosurv_fdm import api
 from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.mission import MissionError
 from aerosurv_fdm.policies.pretrained import team
+from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import AGE_CAP, CENTRE_BEARING, CENTRE_DISTANCE, ELAPSED, TRACK_AGE, Sentinel, state_size
 from aerosurv_fdm.storage import mission_hash
 from aerosurv_fdm.world.episodes import draw_episodes, rng
@@ -119,3 +120,31 @@ def test_psev_refuses_the_rich_observation_naming_the_field():
 
     with pytest.raises(MissionError, match=r"field 'state.observation': PSw/EV reads the paper's state only"):
         RbfGrid.from_mission(api.load_mission("paper-cond2", RICH))
+
+
+class _Recording:
+    """Intercept, keeping every state it was shown."""
+
+    def __init__(self, mission) -> None:
+        self.rule, self.states = make_policy("intercept", mission), []
+
+    def act(self, states: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
+        self.states.append(states.copy())
+        return self.rule.act(states, uniforms)
+
+
+def test_a_mavlink_pilot_sees_the_rich_state_direct_mode_sees():
+    """The pilot rebuilds the truth from telemetry: its rich entries (place in the area included) match."""
+    from aerosurv_fdm.mavlink.session import FlyOptions, fly
+
+    mission = api.load_mission("paper-cond2", RICH)
+    seen = {}
+    for guidance in ("direct", "mavlink"):
+        policy = _Recording(mission)
+        fly(mission, policy, FlyOptions(guidance=guidance), 2, seed=3)
+        seen[guidance] = np.concatenate(policy.states)
+    assert seen["direct"].shape == seen["mavlink"].shape and (seen["direct"][..., 9 + CENTRE_DISTANCE] < 1).all()
+    gap = np.abs(seen["mavlink"] - seen["direct"])
+    angles = [1, 2, 4, 6, 7, 8, 9 + CENTRE_BEARING]  # in [0, 1) around the circle: 0.99999 is next to 0
+    gap[..., angles] = np.minimum(gap[..., angles], 1 - gap[..., angles])
+    assert gap.max() < 1e-4  # the quantisation of the MAVLink fields

@@ -107,6 +107,7 @@ class Pilot:
         clock: Callable[[], float] = time.monotonic,
         *,
         turn_accel_ms2: float,
+        radius_km: float,
     ) -> None:
         self.cfg, self.policy, self.sentinel, self.frame = cfg, policy, sentinel, frame
         self.turn_accel_ms2 = turn_accel_ms2  # GUIDED_CHANGE_HEADING param3 (`config.turn_accel_ms2`)
@@ -154,7 +155,7 @@ class Pilot:
             entry_xy=np.zeros((1, 2)),
             t=np.zeros(1, dtype=np.int64),
             outcome=np.full(1, Outcome.RUNNING, dtype=np.int8),
-            radius_km=0.0,
+            radius_km=float(radius_km),  # the area's: the rich observation's place in it
             searcher_alive=np.ones((1, n), dtype=np.bool_),
             episode_index=np.zeros(1, dtype=np.int64),  # the pilot's episode and step (`_picture`)
             seed=int(seed),  # with (episode, step) it keys the radar's draws, as in direct mode

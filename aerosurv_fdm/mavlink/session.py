@@ -94,6 +94,7 @@ def make_pilot(
         key,
         clock,
         turn_accel_ms2=turn_accel_ms2(mission.mavlink, mission.jsbsim.bank_limit_deg),
+        radius_km=mission.area.radius_km,
     )
 
 
