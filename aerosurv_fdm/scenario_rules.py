@@ -75,8 +75,15 @@ def problem(mission: Any, load: Callable[..., Any]) -> tuple[str, str] | None:
             scenario = load_scenario(name, load)
         except AerosurvError as exc:
             return where, f"scenario {name!r} does not load: {exc}"
-        differ = [s for s in PHYSICS if getattr(scenario, s) != getattr(mission, s)]
+        differ = [s for s in PHYSICS if _physics(scenario, s) != _physics(mission, s)]
         if differ:
             return where, (f"scenario {name!r} flies other physics than this mission ({', '.join(differ)} differ); "
                            "a scenario may change only weather, sensing, comms and attrition")
     return None
+
+
+def _physics(mission: Any, section: str) -> Any:
+    """A PHYSICS section as scenarios must share it: `state.observation` is how the team reads the state, not
+    the world it flies, and the base mission's applies to every scenario (`scenarios.sub_missions`)."""
+    value = getattr(mission, section)
+    return dataclasses.replace(value, observation="paper") if section == "state" else value

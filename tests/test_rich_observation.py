@@ -148,3 +148,13 @@ def test_a_mavlink_pilot_sees_the_rich_state_direct_mode_sees():
     angles = [1, 2, 4, 6, 7, 8, 9 + CENTRE_BEARING]  # in [0, 1) around the circle: 0.99999 is next to 0
     gap[..., angles] = np.minimum(gap[..., angles], 1 - gap[..., angles])
     assert gap.max() < 1e-4  # the quantisation of the MAVLink fields
+
+
+def test_a_rich_team_can_train_across_the_scenario_presets():
+    """The observation is how the team reads the state, not physics: every sub-mission reads it."""
+    from aerosurv_fdm.scenarios import sub_missions
+
+    subs = sub_missions(api.load_mission("scenarios/all-weather-training", RICH))
+    assert len(subs) > 1 and {m.state.observation for _, m in subs} == {"rich"}
+    with pytest.raises(MissionError, match="other physics"):
+        api.load_mission("scenarios/all-weather-training", (*RICH, "state.condition=1"))
