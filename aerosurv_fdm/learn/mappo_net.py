@@ -23,13 +23,14 @@ import math
 import torch
 from torch import nn
 
+from aerosurv_fdm.sentinel import CENTRE_BEARING, CENTRE_DISTANCE, ELAPSED, OWN_SIZE, RICH_GLOBAL, TRACK_AGE
+
 OWN = 5  # d, sin/cos theta, sin/cos phi
 MATE = 5  # d_j, sin/cos theta_j, the UFV minus the teammate (x, y) in the host's frame
 SEARCHER = 4  # x, y (/ distance scale), cos h, sin h: a searcher in the critic's joint state
 WORLD = 7  # UFV x, y, cos, sin; destination x, y; t / t_max
 RICH_OWN = 5  # rich: centre distance, sin/cos of the centre's bearing, elapsed time, track age
 RICH_MATE = 2  # rich: sin/cos of the teammate's heading relative to the host's
-RICH_GLOBAL = 4  # rich: entries after the teammates' headings (sentinel.RICH_GLOBAL)
 
 
 def _angle(x: torch.Tensor) -> torch.Tensor:
@@ -59,11 +60,12 @@ def features(states: torch.Tensor, rich: bool = False) -> tuple[torch.Tensor, to
     """
     if not rich:
         return own_features(states), mate_features(states)
-    mates = (states.shape[1] - 3 - RICH_GLOBAL) // 3
-    paper, headings, extra = states[:, :3 + 2 * mates], states[:, 3 + 2 * mates:3 + 3 * mates], states[:, -RICH_GLOBAL:]
-    bearing, heading = _angle(extra[:, 1]), _angle(headings)
-    own = torch.cat([own_features(paper), torch.stack([extra[:, 0], bearing.sin(), bearing.cos(), extra[:, 2],
-                                                       extra[:, 3]], dim=1)], dim=1)
+    mates = (states.shape[1] - OWN_SIZE - RICH_GLOBAL) // 3
+    paper, extra = states[:, :OWN_SIZE + 2 * mates], states[:, -RICH_GLOBAL:]
+    heading = _angle(states[:, OWN_SIZE + 2 * mates:OWN_SIZE + 3 * mates])
+    bearing = _angle(extra[:, CENTRE_BEARING])
+    own = torch.cat([own_features(paper), torch.stack([extra[:, CENTRE_DISTANCE], bearing.sin(), bearing.cos(),
+                                                       extra[:, ELAPSED], extra[:, TRACK_AGE]], dim=1)], dim=1)
     return own, torch.cat([mate_features(paper), torch.stack([heading.sin(), heading.cos()], dim=2)], dim=2)
 
 
