@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 
 import numpy as np
 import pytest
 
 from aerosurv_fdm import api
-from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.mission import MissionError
-from aerosurv_fdm.policies.pretrained import team
 from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.sentinel import AGE_CAP, CENTRE_BEARING, CENTRE_DISTANCE, ELAPSED, TRACK_AGE, Sentinel, state_size
 from aerosurv_fdm.storage import mission_hash
@@ -98,10 +98,13 @@ def test_a_missed_scan_ages_the_track(make_mission):
 
 
 def test_the_paper_mission_hashes_as_before_and_rich_differs():
-    """A paper mission's hash leaves the new field out: the shipped team's card (written before it) still matches."""
+    """A paper mission's hash leaves the new field out, as missions were hashed before it existed: runs and
+    cards made then still match."""
     paper, rich = api.load_mission("quickstart"), api.load_mission("quickstart", RICH)
-    assert mission_hash(paper) != mission_hash(rich)
-    assert team("quickstart").card["mission_hash"] == mappo_checkpoint.mission_hash(paper)
+    data = paper.to_dict()
+    del data["state"]["observation"]
+    before = hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+    assert mission_hash(paper) == before and mission_hash(rich) != before
 
 
 @pytest.mark.parametrize("policy", ["random", "pursuit", "intercept", "encircle"])
