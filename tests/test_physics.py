@@ -227,7 +227,7 @@ def test_arc_turns_detect_within_a_metre_of_dense_sampling(make_mission):
             dest = (u0 + 1000.0 * v / 45.0)[None]
             t, outcome = np.zeros(1, np.int64), np.zeros(1, np.int8)
             cond = EpisodeConditions(np.uint64(0), np.zeros(1, np.int64), np.zeros((1, 2)), np.ones((1, 3), np.bool_),
-                                     sh.copy())
+                                     sh.copy(), np.full(1, np.nan))
             physics.step(sxy, sh, np.array([[a, 2, 2]]), deltas, uxy, uhs, dest, t, outcome, q, cond)
             assert (outcome[0] == Outcome.SUCCESS) == seen, (closest, margin)
     assert on_arc >= 10, on_arc  # the arc is ~2 km of the 30 km step: 18 of these 150 cases meet it there

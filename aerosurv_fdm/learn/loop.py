@@ -135,7 +135,7 @@ def train_chunk(tables: TableArrays, world: WorldArrays, scene: Scene, draws: Dr
                 counts[tau, i] = cnt
                 used += cnt
             one = EpisodeConditions(cond.seed, cond.index[e:e + 1], cond.wind[e:e + 1], cond.alive[e:e + 1],
-                                    cond.course[e:e + 1])
+                                    cond.course[e:e + 1], cond.ufv_command[e:e + 1])
             physics.step(sxy[e:e + 1], sh[e:e + 1], act, scene.deltas, uxy[e:e + 1], uh[e:e + 1],
                          dest[e:e + 1], t[e:e + 1], outcome[e:e + 1], scene.params, one)
             tau += 1

@@ -9,7 +9,7 @@ import numpy as np
 from aerosurv_fdm.world import physics, rules
 from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import initial_truth, searcher_start
-from aerosurv_fdm.world.params import EpisodeConditions, episode_conditions, physics_params
+from aerosurv_fdm.world.params import EpisodeConditions, command_ufv, episode_conditions, physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -35,6 +35,11 @@ class KinematicWorld:
         self.truth = initial_truth(episodes, self.start_xy, self.start_heading, self.radius_km)
         self.conditions = episode_conditions(self.mission, self.truth)
         return self.truth
+
+    def command_ufv(self, headings: np.ndarray) -> None:
+        """Each episode's UFV flies heading (B,) rad from the next step on; NaN rows: the force law
+        (`params.command_ufv`: the learned evader's seam)."""
+        command_ufv(self.conditions, headings)
 
     def step(self, actions: np.ndarray) -> Truth:
         return self._step(np.ascontiguousarray(actions, dtype=np.int64), self.deltas)

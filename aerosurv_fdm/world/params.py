@@ -108,14 +108,29 @@ class EpisodeConditions(NamedTuple):
     alive: np.ndarray  # (B, n) bool, Truth.searcher_alive (shared, not copied)
     course: np.ndarray  # (B, n) the ground track each searcher was commanded onto last (turbulence: the
     # legs turn from it, as the JSBSim autopilot does, so a track error does not carry into the next leg)
+    ufv_command: np.ndarray  # (B,) the UFV heading a learned evader commanded (rad, math angle), held until
+    # changed (`command_ufv`); NaN: the paper's force law steers that episode's UFV
 
 
 def episode_conditions(mission: Mission, truth: Truth) -> EpisodeConditions:
     """The conditions of a freshly reset batch: the wind of each episode (chance.wind_velocity_ms) in km
-    per decision step, the truth's seed, episode numbers and alive flags, and the start headings as courses."""
+    per decision step, the truth's seed, episode numbers and alive flags, the start headings as courses, and
+    no UFV command (every UFV follows the force law until `command_ufv`)."""
     km_per_step = 3.6 * mission.dt_h  # m/s -> km per decision step
     wind = wind_velocity_ms(mission.weather, truth.seed, truth.episode_index) * km_per_step
     return EpisodeConditions(np.uint64(truth.seed & 0xFFFFFFFFFFFFFFFF),
                              np.ascontiguousarray(truth.episode_index, dtype=np.int64),
                              np.ascontiguousarray(wind, dtype=float), truth.searcher_alive,
-                             truth.searcher_heading.copy())
+                             truth.searcher_heading.copy(), np.full(len(truth.t), np.nan))
+
+
+def command_ufv(conditions: EpisodeConditions, headings: np.ndarray) -> None:
+    """Set each episode's commanded UFV heading (B,) rad in place; NaN hands a row back to the force law.
+
+    Why one function: both worlds close their steps through `physics._close`, which reads the command, so
+    both worlds' `command_ufv` is this. The command is flown from the step's next UFV leg on.
+    """
+    cmd = np.asarray(headings, dtype=float)
+    if cmd.shape != conditions.ufv_command.shape:
+        raise ValueError(f"command_ufv: {cmd.shape} headings for {conditions.ufv_command.shape[0]} episodes")
+    conditions.ufv_command[:] = cmd

@@ -41,6 +41,7 @@ from aerosurv_fdm.world.rules import (
     SUCCESS,
     closest_to_still_searchers,
     closest_to_still_ufv,
+    commanded_leg,
     failure,
     first_contact,
     polyline_at,
@@ -145,6 +146,25 @@ def _begin(b: int, t: np.ndarray, p: PhysicsParams, c: EpisodeConditions, sees: 
 
 
 @numba.njit(cache=True)
+def _ufv_move(ux: float, uy: float, uh: float, dx: float, dy: float, repel: np.ndarray, cmd: float, wx: float,
+              wy: float, p: PhysicsParams) -> tuple:
+    """The UFV's leg: (heading, ground vx, vy per step, end x, end y, arrived). It flies the commanded heading
+    `cmd` (a learned evader), or, when cmd is NaN, the force law of the searchers at `repel` (n, 2)."""
+    commanded = cmd == cmd
+    if p.windy:
+        if commanded:
+            fx, fy = math.cos(cmd), math.sin(cmd)
+        else:
+            fx, fy = ufv_force(ux, uy, dx, dy, repel, p)
+        return ufv_leg_wind(ux, uy, uh, dx, dy, fx, fy, wx, wy, p)
+    if commanded:
+        h, nx, ny, arrived = commanded_leg(ux, uy, uh, dx, dy, cmd, p)
+    else:
+        h, nx, ny, arrived = ufv_leg(ux, uy, uh, dx, dy, repel, p)
+    return h, p.ufv_step * math.cos(h), p.ufv_step * math.sin(h), nx, ny, arrived
+
+
+@numba.njit(cache=True)
 def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndarray, uxy: np.ndarray,
            uh: np.ndarray, dest: np.ndarray, t: np.ndarray, outcome: np.ndarray, p: PhysicsParams,
            c: EpisodeConditions, sees: np.ndarray) -> float:
@@ -158,6 +178,10 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
     the destination ends there). On a detection the truth holds everyone's positions at that instant.
     Then reached, escaped, timeout. Success wins over any failure in the same step. Only the searchers
     in `sees` detect, only live ones repel. Returns the detection's time in the step (-1.0: none).
+    A UFV with a commanded heading (EpisodeConditions.ufv_command, a learned evader) flies it instead of
+    the force law, at the same point of the step; the evader chose it at the step's START from what it saw
+    then, so under the paper rule it does not see the searchers' moves of the step that the force law
+    re-steers from (docs/evasion.md).
     """
     t[b] += 1
     ux, uy = uxy[b, 0], uxy[b, 1]
@@ -168,15 +192,11 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
         lives = np.flatnonzero(live)
         f_start, f_end = txy[lives, 0, :], sxy[b][lives]
     wx, wy = c.wind[b, 0], c.wind[b, 1]
+    cmd = c.ufv_command[b]
     if p.simultaneous:
-        if p.windy:
-            fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_start, p)
-            uh[b], vx, vy, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
-            t_end = math.hypot(nx - ux, ny - uy) / math.hypot(vx, vy) if arrived else 1.0
-        else:
-            uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_start, p)
-            vx, vy = p.ufv_step * math.cos(uh[b]), p.ufv_step * math.sin(uh[b])
-            t_end = math.hypot(nx - ux, ny - uy) / p.ufv_step if arrived else 1.0
+        uh[b], vx, vy, nx, ny, arrived = _ufv_move(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_start, cmd, wx, wy, p)
+        speed = math.hypot(vx, vy) if p.windy else p.ufv_step
+        t_end = math.hypot(nx - ux, ny - uy) / speed if arrived else 1.0
         hit = math.inf
         for i in range(txy.shape[0]):
             if sees[i]:
@@ -193,11 +213,7 @@ def _close(b: int, tt: np.ndarray, txy: np.ndarray, tn: np.ndarray, sxy: np.ndar
         if p.check_after_searchers and closest_to_still_ufv(txy, tn, ux, uy, swept, sees) <= detect:
             outcome[b] = SUCCESS
             return 0.0
-        if p.windy:
-            fx, fy = ufv_force(ux, uy, dest[b, 0], dest[b, 1], f_end, p)
-            uh[b], _, _, nx, ny, arrived = ufv_leg_wind(ux, uy, uh[b], dest[b, 0], dest[b, 1], fx, fy, wx, wy, p)
-        else:
-            uh[b], nx, ny, arrived = ufv_leg(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_end, p)
+        uh[b], _, _, nx, ny, arrived = _ufv_move(ux, uy, uh[b], dest[b, 0], dest[b, 1], f_end, cmd, wx, wy, p)
         if closest_to_still_searchers(sxy[b], ux, uy, nx, ny, swept, sees) <= detect:
             uxy[b, 0], uxy[b, 1] = nx, ny
             outcome[b] = SUCCESS

@@ -73,6 +73,16 @@ def ufv_leg(ux: float, uy: float, uh: float, dx: float, dy: float, sxy: np.ndarr
 
 
 @numba.njit(cache=True)
+def commanded_leg(ux: float, uy: float, uh: float, dx: float, dy: float, heading: float, p: PhysicsParams) -> tuple:
+    """`ufv_leg` for a commanded heading (a learned evader): (heading, end x, end y, arrived); the rule "the
+    destination within one step: straight onto it, arrived" holds for it too."""
+    dd = math.hypot(dx - ux, dy - uy)
+    if dd <= p.ufv_step:
+        return (math.atan2(dy - uy, dx - ux) if dd > 0.0 else uh), dx, dy, True
+    return heading, ux + p.ufv_step * math.cos(heading), uy + p.ufv_step * math.sin(heading), False
+
+
+@numba.njit(cache=True)
 def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
     """Distance from point p to segment ab."""
     vx, vy = bx - ax, by - ay

@@ -62,7 +62,7 @@ from aerosurv_fdm.world.base import Episodes, Truth
 from aerosurv_fdm.world.episodes import counter_uniform, initial_truth, searcher_start, stream_key
 from aerosurv_fdm.world.jsbsim.autopilot import Autopilot
 from aerosurv_fdm.world.jsbsim.fdm import MILSPEC, AircraftSpec, SearcherFdm
-from aerosurv_fdm.world.params import episode_conditions, physics_params
+from aerosurv_fdm.world.params import command_ufv, episode_conditions, physics_params
 
 if TYPE_CHECKING:
     from aerosurv_fdm.mission import Mission
@@ -163,6 +163,11 @@ class JsbsimWorld:
         self._sense()
         self.advance((self.samples_per_step - self.sample_k) * self.sample_s)
         return tr
+
+    def command_ufv(self, headings: np.ndarray) -> None:
+        """Each episode's UFV flies heading (B,) rad from the next step close on; NaN rows: the force law
+        (`params.command_ufv`, as in the kinematic world)."""
+        command_ufv(self.conditions, headings)
 
     # -- finer-grained control (MAVLink, live flying) ----------------------------------------------
 
