@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from aerosurv_fdm import parallel
+from aerosurv_fdm.evasion.world import Evader, evaded
 from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.results import EvalResult, Evaluation, Trajectory, outcome_name
 from aerosurv_fdm.sentinel import Sentinel
@@ -146,11 +147,12 @@ class EvalTask:
     seed: int
     record: int = 0
     recorder: Callable[[], Recorder] | None = None
+    ufv_policy: Evader | None = None  # a trained evader flying the UFV instead of the force law
 
     def __call__(self, span: tuple[int, int], progress: parallel.Ticker | None = None) -> Evaluation:
         lo, hi = span
         recorder = self.recorder() if self.recorder else None
-        result = evaluate(partial(make_world, self.mission, self.backend), self.policy,
+        result = evaluate(evaded(partial(make_world, self.mission, self.backend), self.ufv_policy), self.policy,
                           Sentinel.for_mission(self.mission), self.episodes.take(slice(lo, hi)), self.seed,
                           batch=BATCH[self.backend], record=max(0, min(self.record - lo, hi - lo)),
                           progress=progress, on_step=recorder)

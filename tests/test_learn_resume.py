@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from support.cli import metrics_rows as _metrics
+from support.resume import kill_and_resume
 
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm.learn import checkpoint
@@ -43,17 +41,7 @@ def test_kill_and_resume_is_identical(tmp_path):
     reference.run()
 
     out = tmp_path / "killed"
-    proc = _train(out)
-    deadline = time.monotonic() + 120
-    while _done(out) < 500 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    killed_at = _done(out)
-    assert 0 < killed_at < EPISODES, f"killed at {killed_at}: the run was not interrupted mid-way"
-
-    resumed = _train(out, "--resume")
-    assert resumed.wait(timeout=300) == 0, resumed.stderr.read().decode()
+    kill_and_resume(lambda *extra: _train(out, *extra), lambda: _done(out), 500, EPISODES)
     assert _metrics(out) == _metrics(tmp_path / "ref")
     grid = RbfGrid.from_mission(mission)
     tables, meta = checkpoint.load(out, grid, mission)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from aerosurv_fdm.api.bench import bench_suites, bench_table, leaderboard, plan_bench, run_bench
-from aerosurv_fdm.api.evaluation import draw_evaluation, evaluate_policy, fly, write_per_episode
+from aerosurv_fdm.api.evaluation import draw_evaluation, evaluate_policy, fly, make_evader, write_per_episode
 from aerosurv_fdm.api.flight import (
     check_path,
     draw_replay,
@@ -46,6 +46,7 @@ from aerosurv_fdm.api.training import (
     default_run_dir,
     learner_names,
     learners,
+    make_evader_trainer,
     make_trainer,
     plan_sweep,
     run_pipeline,
@@ -73,4 +74,5 @@ __all__ = [
     "replay_record", "run_pilot", "run_pipeline", "run_sweep", "stream_tlog", "train", "training_devices",
     "with_seed", "write_acmi", "write_html", "write_kml", "write_per_episode", "write_plan", "write_sweep_report",
     "bench_suites", "bench_table", "leaderboard", "plan_bench", "pretrained_card", "pretrained_teams", "run_bench",
+    "make_evader", "make_evader_trainer",
 ]

@@ -30,6 +30,17 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
     return train_learner(mission, run_dir, episodes, progress, resume=resume)
 
 
+def make_evader_trainer(mission: Mission, run_dir: str | Path, against: str, *, episodes: int | None = None,
+                        progress: TrainingProgress | None = None) -> Any:
+    """The trainer of a best-response evader (the UFV as a learner, `learn.evader`) against the fixed team
+    `against` (any --policy spec) into `run_dir`: `run(resume)` -> TrainingSummary."""
+    from aerosurv_fdm.learn.evader import EvaderTrainer
+    from aerosurv_fdm.policies.resolve import make_policy
+
+    return EvaderTrainer(mission, Path(run_dir), against, make_policy(against, mission), episodes=episodes,
+                         progress=progress)
+
+
 # training, runs and sweeps --------------------------------------------------------------------------------
 # What `aerosurv train`, `run` and `sweep` do, as functions: the commands call these and nothing below them.
 

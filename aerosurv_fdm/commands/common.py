@@ -91,6 +91,12 @@ def add_policy_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
 
 
+def add_ufv_policy_option(p: argparse.ArgumentParser) -> None:
+    """--ufv-policy: a trained evader flies the UFV instead of the paper's force law."""
+    p.add_argument("--ufv-policy", default=None, metavar="RUN_OR_CHECKPOINT",
+                   help="a learned evader (aerosurv train --side ufv) flies the UFV instead of the force law")
+
+
 def add_episode_options(p: argparse.ArgumentParser, episodes: int | None, seed: str = "the mission's seed",
                         what: str = "episodes to run") -> None:
     """The options of every command that runs episodes: --seed (default `seed`), --episodes, --json, --quiet."""

@@ -16,6 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate a policy on seeded episodes")
     common.add_mission_argument(p)
     common.add_policy_options(p)
+    common.add_ufv_policy_option(p)
     p.add_argument("--backend", choices=api.BACKENDS, default="kinematic")
     p.add_argument("--plot-episodes", type=common.non_negative_int, default=0, metavar="K",
                    help="write PNGs of the first K episodes")
@@ -37,7 +38,8 @@ def main(args: argparse.Namespace) -> int:
     try:
         result = api.evaluate_policy(mission, args.policy, episodes=args.episodes, seed=args.seed,
                                      backend=args.backend, record=args.plot_episodes, workers=workers,
-                                     greedy=args.greedy, chunk=args.chunk, progress=progress)
+                                     greedy=args.greedy, chunk=args.chunk, progress=progress,
+                                     ufv_policy=args.ufv_policy)
     finally:
         progress.close()
     summary = result.to_dict()

@@ -1,8 +1,10 @@
-"""`aerosurv train MISSION [--learner NAME]`: learn the searchers' shared policy into a run folder.
+"""`aerosurv train MISSION [--learner NAME]`: learn the searchers' shared policy into a run folder;
+`aerosurv train MISSION --side ufv --against POLICY`: learn a best-response evader (the UFV) against a team.
 
-The folder (default runs/<mission>__s<seed>) receives the resolved mission, metrics.csv (one row per
-block of PSw/EV, per rollout of MAPPO), the latest checkpoint and the learning curve; --resume
-continues from that checkpoint to the same result an uninterrupted run gives.
+The folder (default runs/<mission>__s<seed>, an evader's runs/<mission>__s<seed>__ufv) receives the resolved
+mission, metrics.csv (one row per block of PSw/EV, per rollout of MAPPO and of the evader), the latest
+checkpoint and the learning curve; --resume continues from that checkpoint to the same result an
+uninterrupted run gives.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import Any
 
 from aerosurv_fdm import api
 from aerosurv_fdm.commands import common
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.progress import Progress
 
 
@@ -23,6 +26,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--device", choices=api.training_devices(), default="cpu",
                    help="MAPPO: where the networks run (default cpu; auto = cuda when present)")
     p.add_argument("--out", type=common.out_folder, default=None, help="run folder (default runs/<mission>__s<seed>)")
+    p.add_argument("--side", choices=("team", "ufv"), default="team",
+                   help="team: the searchers (default); ufv: a learned evader against the fixed team --against")
+    p.add_argument("--against", default=None, metavar="POLICY",
+                   help="--side ufv: the team the evader learns to beat (any --policy spec)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
     common.add_episode_options(p, episodes=None)
@@ -37,20 +44,36 @@ def add_learner_option(p: argparse.ArgumentParser) -> None:
                    + " (default: the mission's training.learner)")
 
 
+def _check_side(args: argparse.Namespace) -> None:
+    """--against belongs to --side ufv, which needs it (and trains no --learner)."""
+    if args.side == "ufv" and not args.against:
+        raise AerosurvError("--side ufv needs --against POLICY (the team the evader trains against)")
+    if args.side != "ufv" and args.against:
+        raise AerosurvError("--against is for --side ufv only (the team a learned evader trains against)")
+    if args.side == "ufv" and args.learner:
+        raise AerosurvError("--learner chooses the team's learner; --side ufv trains the evader (PPO)")
+
+
 def main(args: argparse.Namespace) -> int:
+    _check_side(args)
     if args.learner:
         args.overrides = [*args.overrides, f"training.learner={args.learner}"]
     mission = api.with_seed(common.load_mission(args), args.seed)
     run_dir = Path(args.out) if args.out else api.default_run_dir(mission)
+    if args.side == "ufv" and not args.out:
+        run_dir = run_dir.with_name(run_dir.name + "__ufv")
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:
         nonlocal bar
         if bar is None:
             bar = Progress(total, f"train {mission.name}", quiet=args.quiet)
-        bar.update(done, f"success {100 * success:5.1f}% (last block)")
+        bar.update(done, f"{'reached' if args.side == 'ufv' else 'success'} {100 * success:5.1f}% (last block)")
 
-    trainer = api.make_trainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
+    if args.side == "ufv":
+        trainer = api.make_evader_trainer(mission, run_dir, args.against, episodes=args.episodes, progress=progress)
+    else:
+        trainer = api.make_trainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
     intro = trainer.intro()
     if intro and not args.quiet:
         print(intro, flush=True)

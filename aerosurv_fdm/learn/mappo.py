@@ -110,6 +110,31 @@ def clipped_loss(logp: torch.Tensor, old_logp: torch.Tensor, adv: torch.Tensor, 
     return -torch.min(ratio * adv, ratio.clamp(1.0 - clip, 1.0 + clip) * adv).mean()
 
 
+def draw(logits: torch.Tensor, uniforms: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """A categorical draw from logits (M, A) by inverse CDF of the given uniforms (M,), and its log-probability."""
+    logp_all = torch.log_softmax(logits, dim=1)
+    actions = inverse_cdf(logp_all.exp(), uniforms)
+    return actions, logp_all.gather(1, actions[:, None]).squeeze(1)
+
+
+def surrogate(logits: torch.Tensor, actions: torch.Tensor, old_logp: torch.Tensor, adv: torch.Tensor,
+              clip: float) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(clipped loss, entropy, log-probabilities) of a minibatch, its advantages normalised."""
+    logp_all = torch.log_softmax(logits, dim=1)
+    logp = logp_all.gather(1, actions[:, None]).squeeze(1)
+    entropy = -(logp_all.exp() * logp_all).sum(dim=1).mean()
+    adv = (adv - adv.mean()) / (adv.std(unbiased=False) + 1e-8)
+    return clipped_loss(logp, old_logp, adv, clip), entropy, logp
+
+
+def descend(optimiser: torch.optim.Optimizer, module: nn.Module, loss: torch.Tensor, max_grad_norm: float) -> None:
+    """One optimiser step on `loss`, the gradient norm of `module` clipped to `max_grad_norm`."""
+    optimiser.zero_grad(set_to_none=True)
+    loss.backward()
+    nn.utils.clip_grad_norm_(module.parameters(), max_grad_norm)
+    optimiser.step()
+
+
 # --- rollouts and updates ----------------------------------------------------------------------------------
 
 @dataclass
@@ -165,9 +190,7 @@ def rollout(world: KinematicWorld, episodes: Episodes, nets: Nets, mission: Miss
                             dtype=torch.float32, device=device)
         own, mates = features(states)
         with torch.no_grad():
-            logp_all = torch.log_softmax(nets.actor(own, mates), dim=1)
-            actions = inverse_cdf(logp_all.exp(), u)
-            logp = logp_all.gather(1, actions[:, None]).squeeze(1)
+            actions, logp = draw(nets.actor(own, mates), u)
             value = nets.value(own, mates, searchers, world_state)
         full = np.zeros((b, n), np.int64)
         full[idx] = actions.cpu().numpy().reshape(-1, n)
@@ -221,19 +244,12 @@ def update(nets: Nets, optimiser: torch.optim.Optimizer, batch: Batch, mission: 
         for lo in range(0, m, size):
             mb = order[lo:lo + size]
             own, mates = batch.own[mb], batch.mates[mb]
-            logp_all = torch.log_softmax(nets.actor(own, mates), dim=1)
-            logp = logp_all.gather(1, batch.actions[mb, None]).squeeze(1)
-            entropy = -(logp_all.exp() * logp_all).sum(dim=1).mean()
-            adv = batch.advantages[mb]
-            adv = (adv - adv.mean()) / (adv.std(unbiased=False) + 1e-8)
-            policy_loss = clipped_loss(logp, batch.logp[mb], adv, cfg.clip)
+            policy_loss, entropy, logp = surrogate(nets.actor(own, mates), batch.actions[mb], batch.logp[mb],
+                                                   batch.advantages[mb], cfg.clip)
             value = nets.critic(own, mates, batch.searchers[mb], batch.world[mb])
             value_loss = 0.5 * (value - target[mb]).pow(2).mean()
             loss = policy_loss - entropy_coef * entropy + cfg.value_coef * value_loss
-            optimiser.zero_grad(set_to_none=True)
-            loss.backward()
-            nn.utils.clip_grad_norm_(nets.parameters(), cfg.max_grad_norm)
-            optimiser.step()
+            descend(optimiser, nets, loss, cfg.max_grad_norm)
             with torch.no_grad():
                 log_ratio = logp - batch.logp[mb]
                 stats = {"policy_loss": policy_loss, "value_loss": value_loss, "entropy": entropy,

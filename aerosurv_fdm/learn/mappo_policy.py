@@ -63,12 +63,19 @@ class MappoPolicy:
 def load_policy(path: Path, mission: Mission, greedy: bool = False) -> MappoPolicy:
     """The policy of a MAPPO run folder or checkpoint, for any mission with the same state/action interface."""
     tensors, meta = mappo_checkpoint.load(path)
+    if meta.get("side", "team") != "team":
+        raise CheckpointError(f"{mappo_checkpoint.file_of(path)}: a learned evader's checkpoint, not a team's "
+                              "(fly it with --ufv-policy)")
     mappo_checkpoint.check_interface(path, meta, mission)
-    actor = build_actor(meta)
+    return MappoPolicy(load_actor(build_actor(meta), tensors, mappo_checkpoint.file_of(path)), greedy=greedy)
+
+
+def load_actor(actor: torch.nn.Module, tensors: dict, source: object) -> torch.nn.Module:
+    """`actor` with the "actor." weights of a checkpoint's nets; CheckpointError naming `source` if they do not fit."""
     try:
         actor.load_state_dict({k.removeprefix("actor."): v for k, v in tensors["nets"].items()
                                if k.startswith("actor.")})
     except (KeyError, RuntimeError) as exc:
         reason = str(exc).strip().splitlines()[0][:160]
-        raise CheckpointError(f"{mappo_checkpoint.file_of(path)}: actor weights do not fit ({reason})") from None
-    return MappoPolicy(actor, greedy=greedy)
+        raise CheckpointError(f"{source}: actor weights do not fit ({reason})") from None
+    return actor
