@@ -21,7 +21,8 @@ vector wrappers make theirs, also in forked worker processes) is a fresh env wit
 so vectorised copies that are not seeded one by one never replay each other's episodes.
 
 Observations are float64 by default (the sentinel's precision); `dtype="float32"` gives what most
-RL libraries store.
+RL libraries store. `ufv_policy` (a learned evader's run folder or checkpoint, `aerosurv train --side ufv`)
+flies the UFV instead of the paper's force law.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import numpy as np
 from aerosurv_fdm import mission as mission_mod
 from aerosurv_fdm import seeds
 from aerosurv_fdm.errors import require
+from aerosurv_fdm.evasion.world import evaded
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.results import Trajectory
 from aerosurv_fdm.sentinel import Sentinel
@@ -56,22 +58,23 @@ _made = itertools.count()  # envs made in this process: the default copy numbers
 
 def parallel_env(mission: str | Path | Mission = "paper-cond2", backend: str = "kinematic",
                  render_mode: str | None = None, overrides: tuple[str, ...] = (), *, copy: int | None = None,
-                 dtype: str = "float64") -> SurveillanceEnv:
+                 dtype: str = "float64", ufv_policy: Any = None) -> SurveillanceEnv:
     """The environment of a mission (preset name, path or Mission; `overrides` as `--set key=value`)."""
     if not isinstance(mission, Mission):
         mission = mission_mod.load(mission, tuple(overrides))
     elif overrides:
         raise ValueError("overrides apply to a mission loaded by name or path, not to a Mission object")
-    return SurveillanceEnv(mission, backend, render_mode, copy=copy, dtype=dtype)
+    return SurveillanceEnv(mission, backend, render_mode, copy=copy, dtype=dtype, ufv_policy=ufv_policy)
 
 
 def aec_env(mission: str | Path | Mission = "paper-cond2", backend: str = "kinematic",
             render_mode: str | None = None, overrides: tuple[str, ...] = (), *, copy: int | None = None,
-            dtype: str = "float64") -> Any:
+            dtype: str = "float64", ufv_policy: Any = None) -> Any:
     """The same environment in PettingZoo's AEC form (searchers act in turn; the step runs when all have)."""
     from pettingzoo.utils.conversions import parallel_to_aec
 
-    return parallel_to_aec(parallel_env(mission, backend, render_mode, overrides, copy=copy, dtype=dtype))
+    return parallel_to_aec(parallel_env(mission, backend, render_mode, overrides, copy=copy, dtype=dtype,
+                                        ufv_policy=ufv_policy))
 
 
 def _process() -> tuple[int, ...]:
@@ -96,7 +99,7 @@ class SurveillanceEnv(ParallelEnv):
                 "render_fps": 4}
 
     def __init__(self, mission: Mission, backend: str = "kinematic", render_mode: str | None = None, *,
-                 copy: int | None = None, dtype: str = "float64") -> None:
+                 copy: int | None = None, dtype: str = "float64", ufv_policy: Any = None) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
         if render_mode is not None and render_mode not in RENDER_MODES:
@@ -104,6 +107,9 @@ class SurveillanceEnv(ParallelEnv):
         if str(dtype) not in DTYPES and dtype not in (np.float32, np.float64):
             raise ValueError(f"unknown observation dtype {dtype!r}; expected one of {DTYPES}")
         self.mission, self.backend, self.render_mode = mission, backend, render_mode
+        from aerosurv_fdm.api.evaluation import make_evader
+
+        self.ufv_policy = make_evader(ufv_policy)  # None: the force law
         if copy is not None and copy < 0:
             raise ValueError(f"an env copy number is 0 or more, got {copy}")
         self.copy = next(_made) if copy is None else copy
@@ -145,7 +151,7 @@ class SurveillanceEnv(ParallelEnv):
         episode = Episodes(drawn.entry_angle, drawn.dest_angle, np.array([self._drawn], dtype=np.int64), self._root)
         self._drawn += 1
         if self.world is None:
-            self.world = make_world(self.mission, self.backend)
+            self.world = evaded(make_world, self.ufv_policy)(self.mission, self.backend)
         truth = self.world.reset(episode)
         self.agents = list(self.possible_agents)
         self._history = [(truth.searcher_xy[0].copy(), truth.ufv_xy[0].copy())]

@@ -90,10 +90,13 @@ def _decisions(tr: Trajectory, headings: np.ndarray | None = None) -> build.Deci
 
 def fly_direct(mission: Mission, policy: Policy, policy_name: str, backend: str, episodes: int, seed: int,
                workers: Any, out: Path | None, files: FlightFiles | None = None,
-               on_episode: Callable[[FlownEpisode], None] | None = None) -> tuple[list[FlownEpisode], Any]:
-    """Fly `episodes` seeded episodes on `backend` with their logs in `out`; (episodes, the runner)."""
+               on_episode: Callable[[FlownEpisode], None] | None = None,
+               ufv_policy: Any = None) -> tuple[list[FlownEpisode], Any]:
+    """Fly `episodes` seeded episodes on `backend` with their logs in `out`; (episodes, the runner).
+    `ufv_policy`: a trained evader (`evasion.world.Evader`) flies the UFV in both worlds instead of the force law."""
     from aerosurv_fdm import parallel
     from aerosurv_fdm.evaluate import EvalTask, evaluate, stream
+    from aerosurv_fdm.evasion.world import evaded
     from aerosurv_fdm.results import outcome_name
     from aerosurv_fdm.sentinel import Sentinel
     from aerosurv_fdm.world.episodes import draw_episodes, rng
@@ -101,13 +104,14 @@ def fly_direct(mission: Mission, policy: Policy, policy_name: str, backend: str,
 
     draws = draw_episodes(rng(seed, "episodes"), episodes, seed)
     track = DecisionTrack()
-    kinematic = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), draws, seed,
-                         record=episodes, on_step=track if backend == "kinematic" else None)
+    kinematic = evaluate(evaded(lambda: KinematicWorld(mission), ufv_policy), policy, Sentinel.for_mission(mission),
+                         draws, seed, record=episodes, on_step=track if backend == "kinematic" else None)
     flown: list[FlownEpisode] = []
     runner = None
     results: Any = [kinematic]
     if backend != "kinematic":
-        task = EvalTask(mission, "jsbsim", policy, draws, seed, record=episodes, recorder=FlightLog)
+        task = EvalTask(mission, "jsbsim", policy, draws, seed, record=episodes, recorder=FlightLog,
+                        ufv_policy=ufv_policy)
         runner = parallel.Runner(workers)
     kin_decisions = track.episodes()
     try:

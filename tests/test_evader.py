@@ -9,6 +9,7 @@ import pytest
 from support.cli import metrics_rows
 
 from aerosurv_fdm import api
+from aerosurv_fdm.bench.cells import root_seed
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.evasion import view
 from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
@@ -143,3 +144,42 @@ def test_train_side_errors_are_one_line_exit_2(tmp_path, capsys, argv, says):
     code = main(["train", "paper-cond2", "--out", str(tmp_path / "x"), "--quiet", *argv])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and says in err, err
+
+
+def test_the_env_flies_the_evader_as_evaluate_does(evader_run):
+    from aerosurv_fdm.env import parallel_env
+    from aerosurv_fdm.policies.baselines import PursuitPolicy
+
+    mission = api.load_mission("paper-cond2")
+    policy, env = PursuitPolicy(mission), parallel_env(mission, ufv_policy=evader_run)
+    agents = env.possible_agents
+    outcomes = []
+    for e in range(150):
+        obs, _ = env.reset(seed=11 if e == 0 else None)
+        while env.agents:
+            acts = policy.act(np.stack([obs[a] for a in agents])[None], np.zeros((1, 3)))[0]
+            obs, _, _, _, infos = env.step(dict(zip(agents, acts)))
+        outcomes.append(infos["searcher_0"]["outcome"])
+    reference = api.evaluate_policy(mission, "pursuit", episodes=150, seed=11, ufv_policy=evader_run)
+    free = api.evaluate_policy(mission, "pursuit", episodes=150, seed=11)
+    assert outcomes == [api.outcome_name(int(o)) for o in reference.outcomes]
+    assert outcomes != [api.outcome_name(int(o)) for o in free.outcomes]
+
+
+def test_the_bench_flies_every_cell_against_the_evader_and_says_so(evader_run, tmp_path):
+    plan = api.plan_bench("paper", "intercept", seeds="1", episodes=200, ufv_policy=evader_run)
+    run = api.run_bench(plan, tmp_path / "bench")
+    mission = api.load_mission("paper-cond2")
+    alone = api.evaluate_policy(mission, "intercept", episodes=200, seed=root_seed(1), ufv_policy=evader_run)
+    row = next(r for r in run.bench["rows"] if r["scenario"] == "paper-cond2")
+    assert row["success_rate"] == alone.rates()["success_rate"]
+    assert f"--ufv-policy {evader_run}" in (tmp_path / "bench" / "report.md").read_text()
+
+
+def test_fly_flies_the_evader_in_the_kinematic_world(evader_run, tmp_path):
+    mission = api.load_mission("paper-cond2")
+    flown, _ = api.fly_logged(mission, "intercept", backend="kinematic", episodes=6, out=tmp_path / "fly",
+                              ufv_policy=evader_run)
+    reference = api.evaluate_policy(mission, "intercept", episodes=6, ufv_policy=evader_run)
+    assert [f.outcome for f in flown] == [api.outcome_name(int(o)) for o in reference.outcomes]
+    assert [f.steps for f in flown] == reference.steps.tolist()

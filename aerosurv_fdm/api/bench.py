@@ -65,11 +65,13 @@ class BenchRun:
 
 
 def plan_bench(suite: str | Path, policies: list[str] | str, *, seeds: list[int] | str = "1-3",
-               episodes: int | None = None, backend: str | None = None) -> BenchPlan:
+               episodes: int | None = None, backend: str | None = None,
+               ufv_policy: str | Path | None = None) -> BenchPlan:
     """The bench of `policies` on suite `suite` (a shipped name or a YAML file), every cell checked.
 
     Bench seed s draws the episodes of root seed `seeds.held_out(s)`, the seed `aerosurv evaluate` uses by
     default for a mission seeded s; `episodes` and `backend` default to the suite's (else 1000, kinematic).
+    `ufv_policy` (a learned evader's run folder or checkpoint) flies the UFV of every cell instead of the force law.
     """
     from aerosurv_fdm.bench.runner import plan
     from aerosurv_fdm.bench.suites import load_suite
@@ -80,7 +82,8 @@ def plan_bench(suite: str | Path, policies: list[str] | str, *, seeds: list[int]
     seed_list = parse_seeds(seeds) if isinstance(seeds, str) else list(seeds)
     n = episodes or loaded.episodes or DEFAULT_EPISODES
     world = backend or loaded.backend or "kinematic"
-    return BenchPlan(loaded, specs, seed_list, n, world, plan(loaded, specs, seed_list, n, world))
+    return BenchPlan(loaded, specs, seed_list, n, world,
+                     plan(loaded, specs, seed_list, n, world, None if ufv_policy is None else str(ufv_policy)))
 
 
 def run_bench(bench: BenchPlan, out: str | Path, workers: int | Workers = 1,
@@ -96,6 +99,9 @@ def run_bench(bench: BenchPlan, out: str | Path, workers: int | Workers = 1,
     workers = workers if isinstance(workers, Workers) else Workers(workers)
     rows = runner.run(bench.cells, out, workers, progress, tally)
     document = report.document(bench.suite, bench.policies, bench.seeds, bench.episodes, bench.backend, rows)
+    evader = next((c.ufv_spec for c in bench.cells if c.ufv_spec), "")
+    if evader:  # the UFV was a learned evader: the files say so (and the command that repeats them)
+        document["ufv_policy"] = evader
     files = report.write(out, document)
     return BenchRun(out, document, files, tally.reused, tally.computed, tally.not_applicable,
                     time.perf_counter() - start)

@@ -90,15 +90,17 @@ def write_plan(mission: Mission, path: str | Path) -> Path:
 def fly_logged(mission: Mission, policy: Policy | str | Path, *, backend: str = "jsbsim", episodes: int = 1,
                seed: int | None = None, workers: Any = None, out: str | Path | None = None,
                files: FlightFiles | None = None, on_episode: Callable[[FlownEpisode], None] | None = None,
-               name: str | None = None) -> tuple[list[FlownEpisode], Any]:
+               name: str | None = None, ufv_policy: Any = None) -> tuple[list[FlownEpisode], Any]:
     """`aerosurv fly` without MAVLink: the episodes flown directly on `backend`, a CSV per searcher and a picture
     per episode in `out`, the flight `files`; (the episodes, the Ray runner or None). `name` names the policy in
-    the pictures' titles (default: the spec given)."""
+    the pictures' titles (default: the spec given); `ufv_policy` a trained evader's run folder or checkpoint
+    (`api.make_evader`) that flies the UFV instead of the force law."""
+    from aerosurv_fdm.api.evaluation import make_evader
     from aerosurv_fdm.flylog import fly_direct
 
     return fly_direct(mission, _policy(mission, policy), name or _name(policy), backend, episodes,
                       default_seed(mission, seed), workers or Workers(1),
-                      Path(out) if out is not None else None, files, on_episode)
+                      Path(out) if out is not None else None, files, on_episode, make_evader(ufv_policy))
 
 
 def fly_options(guidance: str | None = None, gcs: Iterable[str] = (), speed: float | None = None,

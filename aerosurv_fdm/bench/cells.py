@@ -51,12 +51,15 @@ class Cell:
     backend: str
     mission_hash: str
     reason: str = ""  # why the policy cannot fly it
+    ufv_spec: str = ""  # a learned evader flying the UFV (--ufv-policy as named), "" for the force law
+    ufv_policy: Any = field(default=None, repr=False)  # that evader, loaded
 
     @property
     def key(self) -> dict[str, Any]:
         """What makes a stored cell this cell: a change of any of it computes the cell again."""
+        evader = {"ufv_policy": self.ufv_spec} if self.ufv_spec else {}  # force-law cells keep their old keys
         return {"scenario": self.scenario.name, "mission_hash": self.mission_hash, "policy": self.spec,
-                "seed": self.seed, "episodes": self.episodes, "backend": self.backend}
+                "seed": self.seed, "episodes": self.episodes, "backend": self.backend, **evader}
 
     def path(self, out: Path) -> Path:
         return out / CELLS_DIR / _slug(self.scenario.name) / _slug(self.spec) / f"seed{self.seed}.json"

@@ -85,8 +85,9 @@ def success_table(bench: dict[str, Any]) -> str:
 def command(bench: dict[str, Any]) -> str:
     """The `aerosurv bench` line that makes these rows (any --workers, any --out)."""
     seeds = ",".join(map(str, bench["seeds"]))
+    evader = f" --ufv-policy {bench['ufv_policy']}" if bench.get("ufv_policy") else ""
     return (f"aerosurv bench {bench['suite']} --policies {','.join(bench['policies'])} --seeds {seeds} "
-            f"--episodes {bench['episodes']} --backend {bench['backend']}")
+            f"--episodes {bench['episodes']} --backend {bench['backend']}{evader}")
 
 
 def markdown(bench: dict[str, Any]) -> str:

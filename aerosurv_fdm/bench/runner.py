@@ -82,8 +82,10 @@ def _policy_key(mission: Mission) -> str:
     return mission_hash(mission, sections)
 
 
-def plan(suite: Suite, specs: list[str], seeds: list[int], episodes: int, backend: str) -> list[Cell]:
-    """Every cell, scenario by scenario, policy by policy, seed by seed; all checked before anything runs."""
+def plan(suite: Suite, specs: list[str], seeds: list[int], episodes: int, backend: str,
+         ufv_policy: str | None = None) -> list[Cell]:
+    """Every cell, scenario by scenario, policy by policy, seed by seed; all checked before anything runs.
+    `ufv_policy`: a learned evader's run folder or checkpoint that flies the UFV of every cell."""
     if not specs or any(not s.strip() for s in specs):
         raise SuiteError(f"--policies {','.join(specs)!r}: expected a comma-separated list of policies")
     if len(set(specs)) != len(specs):
@@ -92,9 +94,12 @@ def plan(suite: Suite, specs: list[str], seeds: list[int], episodes: int, backen
         raise SuiteError(f"--seeds: a bench seed is below 2**32, got {max(seeds)}")
     if backend == "jsbsim":
         require("jsbsim", "--backend jsbsim")
+    from aerosurv_fdm.api.evaluation import make_evader
+
+    evader = make_evader(ufv_policy)
     hashes = [mission_hash(s.mission) for s in suite.scenarios]
     made = {spec: _resolve(spec, suite) for spec in specs}
-    return [Cell(scenario, spec, policy, seed, episodes, backend, h, reason)
+    return [Cell(scenario, spec, policy, seed, episodes, backend, h, reason, str(ufv_policy or ""), evader)
             for scenario, h, i in zip(suite.scenarios, hashes, range(len(hashes)))
             for spec in specs for policy, reason in [made[spec][i]] for seed in seeds]
 
@@ -113,7 +118,8 @@ class CellTask:
         # A Ctrl-C waits for a kinematic cell's end (under a second), never breaking a compiled kernel.
         with deferred_interrupt() if cell.backend == "kinematic" else nullcontext():
             result = evaluate_policy(cell.scenario.mission, policy, episodes=cell.episodes,
-                                     seed=cells_mod.root_seed(cell.seed), backend=cell.backend, progress=progress)
+                                     seed=cells_mod.root_seed(cell.seed), backend=cell.backend, progress=progress,
+                                     ufv_policy=cell.ufv_policy)
         return cell.row(result, self.commit), time.perf_counter() - start
 
 

@@ -29,6 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="episodes per cell (default: the suite's, else 1000)")
     p.add_argument("--backend", choices=api.BACKENDS, default=None, help="world (default: the suite's, else kinematic)")
     p.add_argument("--out", type=common.out_folder, default=None, help="bench folder (default runs/bench-<suite>)")
+    common.add_ufv_policy_option(p)
     common.add_output_options(p)
     add_worker_options(p, "cells")
     p.set_defaults(func=main)
@@ -36,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     workers = workers_of(args)
-    plan = api.plan_bench(args.suite, args.policies, seeds=args.seeds, episodes=args.episodes, backend=args.backend)
+    plan = api.plan_bench(args.suite, args.policies, seeds=args.seeds, episodes=args.episodes, backend=args.backend,
+                          ufv_policy=args.ufv_policy)
     out = Path(args.out) if args.out else common.RUNS_DIR / f"bench-{plan.suite.name}"
     bar = Progress(plan.total_episodes, f"bench {plan.suite.name}", quiet=args.quiet)
     try:

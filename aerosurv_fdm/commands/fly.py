@@ -17,7 +17,7 @@ from collections import Counter
 from pathlib import Path
 
 from aerosurv_fdm import api
-from aerosurv_fdm.commands import fly_mavlink
+from aerosurv_fdm.commands import common, fly_mavlink
 from aerosurv_fdm.commands.common import (
     HELD_OUT,
     RUNS_DIR,
@@ -43,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", required=True,
                    help="random | pursuit | intercept | encircle | RUN_DIR | CHECKPOINT | module:Name (baselines.md)")
     p.add_argument("--greedy", action="store_true", help="trained policy: argmax instead of Boltzmann")
+    common.add_ufv_policy_option(p)
     p.add_argument("--out", type=out_folder, default=None, help="output folder (default runs/<mission>-fly)")
     add_episode_options(p, episodes=1, seed=HELD_OUT)
     add_worker_options(p)
@@ -56,6 +57,9 @@ def main(args: argparse.Namespace) -> int:
     seed = seed_of(args, mission)
     workers = workers_of(args)
     if fly_mavlink.wants_mavlink(args):
+        if args.ufv_policy:
+            raise AerosurvError("--ufv-policy flies direct episodes only (no MAVLink options): the fleet's "
+                                "UFV follows the force law")
         if workers.uses_ray:
             raise AerosurvError("--workers N > 1 flies plain JSBSim episodes only: a MAVLink session (--gcs, "
                                 "--guidance, --tlog, --speed, --pilot-link, ...) stays one process")
@@ -76,7 +80,7 @@ def main(args: argparse.Namespace) -> int:
 
     flown, runner = api.fly_logged(mission, policy, backend=args.backend, episodes=args.episodes, seed=seed,
                                    workers=workers, out=out, files=files, on_episode=progress,
-                                   name=args.policy)
+                                   name=args.policy, ufv_policy=args.ufv_policy)
     counts = Counter(f.outcome for f in flown)
     text = (f"flew {plural(len(flown), 'episode')} of {mission.name} (seed {seed}) in {world} with policy "
             f"{args.policy}: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
