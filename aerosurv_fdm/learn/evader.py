@@ -51,7 +51,7 @@ _INIT_STREAM, _SHUFFLE_STREAM = 201, 202  # SeedSequence spawn keys of the weigh
 class EvaderConfig:
     """The evader learner's budget and PPO constants (recorded in its checkpoint; a resume keeps them)."""
 
-    episodes: int = 200_000
+    episodes: int = 1_000_000  # the default plan (--episodes overrides it): ~3.5 min of one core (docs/evasion.md)
     envs: int = 1024
     hidden: int = 64
     lr: float = 1e-3
@@ -187,10 +187,14 @@ class EvaderTrainer:
         """Nothing to say before training."""
         return None
 
+    def _settings(self) -> dict[str, Any]:
+        """The config a resume must keep: everything but the plan's length."""
+        return {k: v for k, v in dataclasses.asdict(self.cfg).items() if k != "episodes"}
+
     def _meta(self, done: int, total: int, gen_ep: np.random.Generator, gen_mb: np.random.Generator,
               rows: list[dict[str, Any]]) -> dict[str, Any]:
         return {"side": SIDE, "against": self.against, "seed": self.mission.seed, "interface": view.interface(),
-                "config": dataclasses.asdict(self.cfg), "episodes_done": done, "episodes_planned": total,
+                "config": self._settings(), "episodes_done": done, "episodes_planned": total,
                 "rng_episodes": gen_ep.bit_generator.state, "rng_shuffle": gen_mb.bit_generator.state,
                 "metrics": rows}
 
@@ -203,7 +207,7 @@ class EvaderTrainer:
         self.folder.check_seed(meta)
         if meta.get("against") != self.against:
             raise CheckpointError(f"{ckpt}: trained against {meta.get('against')!r}, not {self.against!r}")
-        if meta.get("config") != dataclasses.asdict(self.cfg) or meta.get("interface") != view.interface():
+        if meta.get("config") != self._settings() or meta.get("interface") != view.interface():
             raise CheckpointError(f"{ckpt}: trained with other evader settings or another observation")
         self.nets.load_state_dict(tensors["nets"])
         self.optimiser.load_state_dict(tensors["optimiser"])
