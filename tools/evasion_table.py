@@ -68,9 +68,9 @@ def figure(path: str, drawn: list, episode: int, mission: object) -> None:
     for ax, (name, result) in zip(axes, drawn):
         track = result.trajectories[episode]
         draw_trajectory(ax, track, mission.detection.radius_km,
-                        f"{mission.name}, {result.policy} vs the {name}, episode {episode}: "
-                        f"{Outcome(track.outcome).label} at step {len(track.ufv_xy) - 1}")
+                        f"UFV: the {name}; {Outcome(track.outcome).label} at step {len(track.ufv_xy) - 1}")
         ax.legend(loc="upper right", fontsize=7)
+    fig.suptitle(f"{mission.name}, team {drawn[0][1].policy}, episode {episode} of seed {drawn[0][1].seed}")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -111,9 +111,9 @@ def rollout(world: KinematicWorld, team: Policy, sentinel: Sentinel, episodes: E
         with torch.no_grad():
             actions, logp = draw(nets.actor(obs), torch.as_tensor(u[idx, n], dtype=torch.float32))
             value = nets.value(obs)
-        heading = np.full(b, np.nan)
-        heading[idx] = view.headings(truth, _scatter(b, idx, actions.numpy()))[idx]
-        world.command_ufv(heading)
+        chosen = np.zeros(b, np.int64)
+        chosen[idx] = actions.numpy()
+        world.command_ufv(np.where(alive, view.headings(truth, chosen), np.nan))
         truth = world.step(team_actions)
         phi_next = potential(world, cfg.shaping_coef)
         reward = np.where(alive, cfg.gamma * phi_next - phi, 0.0)
@@ -133,12 +133,6 @@ def rollout(world: KinematicWorld, team: Policy, sentinel: Sentinel, episodes: E
 
     obs, actions, logp = (torch.cat([r[i] for r in rec]) for i in range(3))
     return Batch(obs, (actions, logp), (flat(adv), flat(ret)), (truth.outcome.copy(), truth.t.copy()))
-
-
-def _scatter(b: int, idx: np.ndarray, values: np.ndarray) -> np.ndarray:
-    out = np.zeros(b, np.int64)
-    out[idx] = values
-    return out
 
 
 def update(nets: EvaderNets, optimiser: torch.optim.Optimizer, batch: Batch, cfg: EvaderConfig,
