@@ -96,4 +96,5 @@ def training_text(summary: Any) -> str:
     blocks = [f"{100 * s:.1f}" for s in summary.block_success]
     if len(blocks) > 30:
         blocks = [*blocks[:5], "...", *blocks[-5:], f"({len(blocks)} blocks)"]
-    return f"{head}\nsuccess % per block: {', '.join(blocks)}"
+    whose = "the team's success" if summary.learner == "evader" else "success"  # an evader's reached: metrics.csv
+    return f"{head}\n{whose} % per block: {', '.join(blocks)}"
