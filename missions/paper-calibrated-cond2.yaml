@@ -21,3 +21,7 @@ state:
   condition: 2
 training:
   episodes: 20000
+mappo:  # for --learner mappo: 16 minibatches at 3e-3 over 409 600 episodes (100 rollouts) (docs/mappo.md, tuning)
+  lr: 0.003
+  minibatches: 16
+  episodes: 409600

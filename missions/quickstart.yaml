@@ -15,3 +15,6 @@ state:
 training:
   learner: mappo  # wins here (docs/mappo.md); PSw/EV with --learner psev uses training.episodes and learner:
   episodes: 20000
+mappo:  # 16 minibatches at 3e-3: four times the gradient steps of the defaults for the same CPU (docs/mappo.md)
+  lr: 0.003
+  minibatches: 16

@@ -1,11 +1,11 @@
 name: quickstart
 mission: quickstart
-mission_hash: e0857f62e3acf1e2b7a1b7f16b2f066e4591e2ed9a9dd8c7a80f28389810f876
+mission_hash: 5986c6e9de1b66d531577b14e984b41cc7783aa5d55413c5df3db2426bb0f7ea
 learner: mappo
-command: aerosurv train quickstart --learner mappo --episodes 800000 --seed 1 --out runs/pretrained-quickstart
-commit: 209d627e83931d614c9b4953cd79c42f76debdd2
+command: aerosurv train quickstart --learner mappo --seed 1 --out runs/pretrained-quickstart
+commit: 4dd3a96644c678448862b9e21b181766b914d1c8
 weights: mappo.pt
-sha256: e25c87a05cde88a9ddb1621c2d6583cb8cb507524d74d09d0d7e3bd2d6789af4
+sha256: 7b0fe4028ab2cbb43bccddef3ce8edbaab16eaae5cd968b542fb57b5d5c81283
 greedy: true
 evaluation:
   command: aerosurv evaluate quickstart --policy pretrained:quickstart --episodes 3000 --seed 4294967297 --json
@@ -13,20 +13,20 @@ evaluation:
   seed: 4294967297
   episodes: 3000
   success:
-    rate: 0.44933
+    rate: 0.40767
     wilson95:
-    - 0.43161
-    - 0.46719
+    - 0.39021
+    - 0.42536
   reached:
-    rate: 0.183
+    rate: 0.14233
     wilson95:
-    - 0.16957
-    - 0.19724
+    - 0.13029
+    - 0.15529
   escaped:
-    rate: 0.36767
+    rate: 0.45
     wilson95:
-    - 0.35059
-    - 0.38508
+    - 0.43227
+    - 0.46785
   timeout:
     rate: 0.0
     wilson95:
@@ -37,11 +37,11 @@ evaluation:
     wilson95:
     - 0.0
     - 0.00128
-  mean_steps_to_detection: 7.704
+  mean_steps_to_detection: 9.778
 training:
-  wall_s: 575.6
-  cpu_s: 558.9
-  episodes: 800000
+  wall_s: 548.9
+  cpu_s: 201.3
+  episodes: 200000
   seed: 1
   machine: 2 cores shared with other jobs; one torch thread (the trainer's own)
-note: 800 000 episodes (4x MAPPO's default budget for this mission); the 200 000-episode team of seed 1 reached 28.40 % [26.82, 30.04] on the same episodes. Seed 1 was the only training seed tried.
+note: 'seed 1 of tools/team_vs_rule.py quickstart --seeds 1,2,3 (docs/mappo.md); trained with the mission''s own mappo: section'
