@@ -46,6 +46,7 @@ def main() -> None:
     drawn = []
     for name, ufv in (("force law", None), (f"evader `{args.ufv_policy}`", args.ufv_policy)):
         result = api.evaluate_policy(mission, args.policy, episodes=args.episodes, seed=args.seed, ufv_policy=ufv,
+                                     greedy=True,
                                      record=args.episode + 1 if args.figure else 0)
         drawn.append((name.split(" `")[0], result))
         cells = [rate(result.outcomes, o) for o in (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED,

@@ -37,8 +37,9 @@ def make_evader_trainer(mission: Mission, run_dir: str | Path, against: str, *, 
     from aerosurv_fdm.learn.evader import EvaderTrainer
     from aerosurv_fdm.policies.resolve import make_policy
 
-    return EvaderTrainer(mission, Path(run_dir), against, make_policy(against, mission), episodes=episodes,
-                         progress=progress)
+    # the team as it is evaluated: a learned team greedy (docs/mappo.md), so the evader answers that team
+    return EvaderTrainer(mission, Path(run_dir), against, make_policy(against, mission, greedy=True),
+                         episodes=episodes, progress=progress)
 
 
 # training, runs and sweeps --------------------------------------------------------------------------------
