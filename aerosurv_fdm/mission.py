@@ -22,6 +22,7 @@ from aerosurv_fdm.conditions import AttritionConfig, CommsConfig, SensingConfig,
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.fields import param, with_sections
 from aerosurv_fdm.learn.mappo_config import MappoConfig
+from aerosurv_fdm.learn.pool_config import PoolConfig
 from aerosurv_fdm.mavlink.config import MavlinkConfig
 from aerosurv_fdm.resources import data_dir
 from aerosurv_fdm.world.jsbsim.config import JsbsimConfig
@@ -170,6 +171,7 @@ class Mission:
     learner: LearnerConfig
     training: TrainingConfig
     mappo: MappoConfig
+    pool: PoolConfig
     weather: WeatherConfig
     sensing: SensingConfig
     comms: CommsConfig

@@ -31,14 +31,24 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
 
 
 def make_evader_trainer(mission: Mission, run_dir: str | Path, against: str, *, episodes: int | None = None,
-                        progress: TrainingProgress | None = None) -> Any:
+                        progress: TrainingProgress | None = None, greedy: bool = False) -> Any:
     """The trainer of a best-response evader (the UFV as a learner, `learn.evader`) against the fixed team
-    `against` (any --policy spec) into `run_dir`: `run(resume)` -> TrainingSummary."""
+    `against` (any --policy spec; `greedy`: its argmax actions, as `evaluate --greedy` flies it) into
+    `run_dir`: `run(resume)` -> TrainingSummary."""
     from aerosurv_fdm.learn.evader import EvaderTrainer
     from aerosurv_fdm.policies.resolve import make_policy
 
-    return EvaderTrainer(mission, Path(run_dir), against, make_policy(against, mission), episodes=episodes,
-                         progress=progress)
+    return EvaderTrainer(mission, Path(run_dir), f"{against} (greedy)" if greedy else against,
+                         make_policy(against, mission, greedy=greedy), episodes=episodes, progress=progress)
+
+
+def make_pool_trainer(mission: Mission, run_dir: str | Path, *, progress: TrainingProgress | None = None,
+                      device: str = "cpu") -> Any:
+    """The trainer of a MAPPO team against a growing pool of evaders (`learn.pool`, the mission's `pool:`
+    schedule) into `run_dir`: `run(resume)` -> TrainingSummary of the team."""
+    from aerosurv_fdm.learn.pool import PoolTrainer
+
+    return PoolTrainer(mission, Path(run_dir), progress=progress, device=device)
 
 
 # training, runs and sweeps --------------------------------------------------------------------------------
@@ -54,6 +64,13 @@ def learners() -> dict[str, str]:
     from aerosurv_fdm.learn import registry
 
     return {name: registry.get(name).description for name in registry.names()}
+
+
+def opponent_choices() -> tuple[str, ...]:
+    """Whom a team may train against (`--opponents` choices): force-law, pool."""
+    from aerosurv_fdm.learn.pool_config import OPPONENTS
+
+    return OPPONENTS
 
 
 def training_devices() -> tuple[str, ...]:

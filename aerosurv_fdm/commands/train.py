@@ -1,7 +1,8 @@
 """`aerosurv train MISSION [--learner NAME]`: learn the searchers' shared policy into a run folder;
-`aerosurv train MISSION --side ufv --against POLICY`: learn a best-response evader (the UFV) against a team.
+`aerosurv train MISSION --side ufv --against POLICY`: learn a best-response evader (the UFV) against a team;
+`aerosurv train MISSION --opponents pool`: learn a MAPPO team against a growing pool of evaders (docs/robust.md).
 
-The folder (default runs/<mission>__s<seed>, an evader's runs/<mission>__s<seed>__ufv) receives the resolved
+The folder (default runs/<mission>__s<seed>, an evader's ...__ufv, a pool's ...__pool) receives the resolved
 mission, metrics.csv (one row per block of PSw/EV, per rollout of MAPPO and of the evader), the latest
 checkpoint and the learning curve; --resume continues from that checkpoint to the same result an
 uninterrupted run gives.
@@ -30,6 +31,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="team: the searchers (default); ufv: a learned evader against the fixed team --against")
     p.add_argument("--against", default=None, metavar="POLICY",
                    help="--side ufv: the team the evader learns to beat (any --policy spec)")
+    p.add_argument("--greedy", action="store_true",
+                   help="--side ufv: the --against team plays its argmax actions (as `evaluate --greedy` flies it)")
+    p.add_argument("--opponents", choices=api.opponent_choices(), default="force-law",
+                   help="the team's UFV: force-law (default) or pool (MAPPO against the force law and a growing "
+                   "pool of best-response evaders, the mission's pool: schedule; docs/robust.md)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's last checkpoint (a fresh start when it has none)")
     common.add_episode_options(p, episodes=None)
@@ -52,16 +58,22 @@ def _check_side(args: argparse.Namespace) -> None:
         raise AerosurvError("--against is for --side ufv only (the team a learned evader trains against)")
     if args.side == "ufv" and args.learner:
         raise AerosurvError("--learner chooses the team's learner; --side ufv trains the evader (PPO)")
+    if args.greedy and args.side != "ufv":
+        raise AerosurvError("--greedy is for --side ufv (how the --against team plays)")
+    if args.opponents == "pool" and args.side == "ufv":
+        raise AerosurvError("--opponents pool trains a team; --side ufv trains one evader against a fixed team")
+    if args.opponents == "pool" and args.learner not in (None, "mappo"):
+        raise AerosurvError(f"--opponents pool trains MAPPO, not --learner {args.learner}")
 
 
 def main(args: argparse.Namespace) -> int:
     _check_side(args)
-    if args.learner:
-        args.overrides = [*args.overrides, f"training.learner={args.learner}"]
+    if args.learner or args.opponents == "pool":
+        args.overrides = [*args.overrides, f"training.learner={args.learner or 'mappo'}"]
     mission = api.with_seed(common.load_mission(args), args.seed)
     run_dir = Path(args.out) if args.out else api.default_run_dir(mission)
-    if args.side == "ufv" and not args.out:
-        run_dir = run_dir.with_name(run_dir.name + "__ufv")
+    if (args.side == "ufv" or args.opponents == "pool") and not args.out:
+        run_dir = run_dir.with_name(run_dir.name + ("__ufv" if args.side == "ufv" else "__pool"))
     bar: Progress | None = None
 
     def progress(done: int, total: int, success: float) -> None:
@@ -71,7 +83,13 @@ def main(args: argparse.Namespace) -> int:
         bar.update(done, f"{'reached' if args.side == 'ufv' else 'success'} {100 * success:5.1f}% (last block)")
 
     if args.side == "ufv":
-        trainer = api.make_evader_trainer(mission, run_dir, args.against, episodes=args.episodes, progress=progress)
+        trainer = api.make_evader_trainer(mission, run_dir, args.against, episodes=args.episodes, progress=progress,
+                                          greedy=args.greedy)
+    elif args.opponents == "pool":
+        if args.episodes is not None:
+            raise AerosurvError("--opponents pool: mappo.episodes and the mission's pool: section set every phase's "
+                                "budget (--set pool.team_episodes=..., pool.evader_episodes=...), not --episodes")
+        trainer = api.make_pool_trainer(mission, run_dir, progress=progress, device=args.device)
     else:
         trainer = api.make_trainer(mission, run_dir, episodes=args.episodes, progress=progress, device=args.device)
     intro = trainer.intro()

@@ -31,6 +31,7 @@ from torch import nn
 
 from aerosurv_fdm import scenarios
 from aerosurv_fdm.errors import AerosurvError
+from aerosurv_fdm.evasion.world import Evader, evaded
 from aerosurv_fdm.learn import curriculum, mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
 from aerosurv_fdm.learn.mappo_net import Actor, Critic, RunningNorm, features
@@ -268,8 +269,12 @@ class MappoTrainer:
 
     def __init__(self, mission: Mission, run_dir: Path, episodes: int | None = None,
                  progress: Callable[[int, int, float], None] | None = None, device: str = "cpu",
-                 threads: int | None = None) -> None:
+                 threads: int | None = None, opponents: str = "force-law", evader: Evader | None = None,
+                 horizon: int | None = None) -> None:
         self.mission, self.run_dir, self.episodes, self.progress = mission, Path(run_dir), episodes, progress
+        # --opponents pool (learn/pool.py): the UFV's `evader` in every world, the step size and entropy annealed
+        # over the `horizon` of all the team's phases rather than this call's plan
+        self.opponents, self.evader, self.horizon = opponents, evader, horizon
         self.folder = RunFolder(self.run_dir, mission, mappo_checkpoint.FILENAME)
         self.device = resolve_device(device)
         self.threads = threads or 1  # one torch thread: docs/mappo.md (speed) has the measurement behind it
@@ -291,6 +296,8 @@ class MappoTrainer:
               rows: list[dict[str, Any]]) -> dict[str, Any]:
         cfg = self.mission.mappo
         mixture = {"scenarios": scenarios.record(self.subs)} if self.mission.training.scenarios else {}
+        if self.opponents != "force-law":
+            mixture["opponents"] = self.opponents
         return {**mixture, "mission_hash": mappo_checkpoint.mission_hash(self.mission), "seed": self.mission.seed,
                 "interface": mappo_checkpoint.interface(self.mission),
                 "architecture": {"n_actions": len(self.mission.actions.deltas_deg), "hidden": cfg.hidden,
@@ -304,6 +311,9 @@ class MappoTrainer:
         if meta.get("mission_hash") != mappo_checkpoint.mission_hash(self.mission):
             raise CheckpointError(f"{ckpt}: trained on another mission (physics, state or mappo section differ)")
         self.folder.check_seed(meta)
+        if meta.get("opponents", "force-law") != self.opponents:
+            raise CheckpointError(f"{ckpt}: a team trained against opponents {meta.get('opponents', 'force-law')!r}, "
+                                  f"not {self.opponents!r} (--opponents)")
         if meta.get("scenarios", {}) != scenarios.record(self.subs):
             raise CheckpointError(f"{ckpt}: trained under other scenario conditions (a preset of "
                                   "training.scenarios changed since the run began)")
@@ -347,11 +357,11 @@ class MappoTrainer:
             t0 = time.perf_counter()
             speed = plan[chunk.stage].ufv_speed_kmh or self.mission.ufv.speed_kmh
             if (chunk.radius_km, speed) not in worlds:
-                worlds[chunk.radius_km, speed] = [
-                    KinematicWorld(dataclasses.replace(m, ufv=dataclasses.replace(m.ufv, speed_kmh=speed)),
-                                   chunk.radius_km) for m in missions]
+                worlds[chunk.radius_km, speed] = [evaded(KinematicWorld, self.evader)(
+                    dataclasses.replace(m, ufv=dataclasses.replace(m.ufv, speed_kmh=speed)), chunk.radius_km)
+                    for m in missions]
             episodes = draw_episodes(gen_ep, chunk.stop - chunk.start, self.mission.seed, chunk.start)
-            frac = chunk.start / total
+            frac = chunk.start / (self.horizon or total)
             lr = cfg.lr + (cfg.lr_final - cfg.lr) * frac
             entropy_coef = cfg.entropy_start + (cfg.entropy_final - cfg.entropy_start) * frac
             for group in self.optimiser.param_groups:

@@ -19,7 +19,8 @@ if TYPE_CHECKING:
 
 # a stream's index is part of its seed: append, never reorder. The operating conditions (conditions.py) draw
 # from "weather" .. "turbulence", each through `counter_uniform`, so a degradation never shifts another's numbers
-STREAMS = ("episodes", "policy", "weather", "radar", "detection", "comms", "attrition", "turbulence")
+STREAMS = ("episodes", "policy", "weather", "radar", "detection", "comms", "attrition", "turbulence",
+           "opponents")
 
 
 def rng(seed: int, stream: str, branch: tuple[int, ...] = ()) -> np.random.Generator:
