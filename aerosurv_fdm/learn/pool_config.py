@@ -22,8 +22,9 @@ class PoolConfig:
     """Rounds, the budget of each phase, the share of force-law episodes in a team phase."""
 
     rounds: int = param(2, lo=1, hi=50, doc="evader phases, each followed by a team phase against the grown pool")
-    team_episodes: int = param(100_000, lo=1, doc="MAPPO episodes of each team phase after the first (the first: "
+    team_episodes: int = param(150_000, lo=1, doc="MAPPO episodes of each team phase after the first (the first: "
                                "mappo.episodes)")
-    evader_episodes: int = param(300_000, lo=1, doc="episodes of each evader phase (a best response, PPO)")
+    evader_episodes: int = param(1_000_000, lo=1, doc="episodes of each evader phase (a best response, PPO; the "
+                                 "default is `aerosurv train --side ufv`'s)")
     force_law_share: float = param(0.5, lo=0.0, hi=1.0, doc="share of a team phase's episodes whose UFV flies "
                                    "the force law (the rest: the pool's evaders, equally)")
