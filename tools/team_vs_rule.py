@@ -22,9 +22,11 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py beside this file)
 
 from aerosurv_fdm import api  # noqa: E402
-from aerosurv_fdm.bench.report import wilson  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
 
@@ -48,11 +50,6 @@ def successes(mission: api.Mission, policy: str, seed: int, episodes: int, greed
     return np.asarray(result.outcomes) == int(Outcome.SUCCESS)
 
 
-def rate(hits: np.ndarray) -> dict[str, float]:
-    lo, hi = wilson(int(hits.sum()), len(hits))
-    return {"rate": round(100 * float(hits.mean()), 2), "lo": round(100 * lo, 2), "hi": round(100 * hi, 2)}
-
-
 def compare(name: str, seeds: list[int], episodes: int, rules: list[str], runs: Path) -> dict:
     """Per seed and pooled rates of the team and each rule on the same held-out episodes."""
     mission = api.load_mission(name, ["training.learner=mappo"])
@@ -73,15 +70,10 @@ def compare(name: str, seeds: list[int], episodes: int, rules: list[str], runs: 
 
 
 def table(results: list[dict], rules: list[str]) -> str:
-    head = "| mission | MAPPO (mission's settings) | " + " | ".join(f"`{r}`" for r in rules) + \
-        " | gap | training per seed (CPU s) |"
-    lines = [head, "|" + "---|" * (4 + len(rules))]
-    for res in results:
-        cell = {w: f"{v['rate']:.2f} [{v['lo']:.2f}, {v['hi']:.2f}]" for w, v in res["pooled"].items()}
-        cpu = ", ".join(f"{row['cpu_s']:.0f}" for row in res["seeds"])
-        lines.append(f"| `{res['mission']}` | {cell['team']} | " + " | ".join(cell[r] for r in rules) +
-                     f" | {res['gap_points']:+.2f} | {cpu} |")
-    return "\n".join(lines)
+    head = ["mission", "MAPPO (mission's settings)", *(f"`{r}`" for r in rules), "gap", "training per seed (CPU s)"]
+    return markdown(head, [[f"`{res['mission']}`", shown(res["pooled"]["team"]),
+                            *(shown(res["pooled"][r]) for r in rules), f"{res['gap_points']:+.2f}",
+                            ", ".join(f"{row['cpu_s']:.0f}" for row in res["seeds"])] for res in results])
 
 
 def main() -> None:
