@@ -7,13 +7,12 @@ import json
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 import torch
 from support.cli import metrics_rows
-from support.resume import kill_and_resume
+from support.resume import kill_and_resume, wait_until
 
 from aerosurv_fdm import api
 from aerosurv_fdm.learn.evader import CHECKPOINT, EvaderTrainer
@@ -38,12 +37,6 @@ def _done(out: Path) -> int:
         return 0
 
 
-def _wait_for(out: Path, proc: subprocess.Popen, episodes: int) -> None:
-    deadline = time.monotonic() + 120
-    while _done(out) < episodes and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
-
-
 @pytest.mark.e2e
 def test_kill_and_resume_is_identical(tmp_path):
     mission = api.load_mission("paper-cond2")
@@ -60,7 +53,7 @@ def test_kill_and_resume_is_identical(tmp_path):
 def test_ctrl_c_exits_130_with_the_command_that_resumes(tmp_path):
     out = tmp_path / "stopped"
     proc = _train(out)
-    _wait_for(out, proc, 1024)
+    wait_until(lambda: _done(out), 1024, proc)
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert proc.returncode == 130, err

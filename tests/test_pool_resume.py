@@ -7,13 +7,12 @@ import json
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 import torch
 from support.cli import metrics_rows
-from support.resume import kill_and_resume
+from support.resume import kill_and_resume, wait_until
 
 from aerosurv_fdm import mission as mission_io
 from aerosurv_fdm.learn.evader import CHECKPOINT as EVADER
@@ -69,9 +68,7 @@ def test_kill_and_resume_in_any_phase_is_identical(reference, tmp_path, phase, f
 def test_ctrl_c_exits_130_with_the_command_that_resumes(tmp_path):
     out = tmp_path / "stopped"
     proc = _train(out)
-    deadline = time.monotonic() + 120
-    while _done(out / "evaders" / "1" / EVADER) < 1024 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
+    wait_until(lambda: _done(out / "evaders" / "1" / EVADER), 1024, proc)
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert proc.returncode == 130, err

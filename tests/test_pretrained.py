@@ -30,12 +30,15 @@ def test_the_teams_the_issue_asks_for_are_shipped_under_5_mb():
     assert sum(p.stat().st_size for p in files) < 5 * 2**20
 
 
+TIMING_FIELDS = ("wall_s", "cpu_s")  # recorded on every card (their values are the machine's, never checked)
+
+
 def test_every_card_is_complete_and_its_checksum_matches():
     for shipped in teams():
         card = shipped.card
         assert shipped.verified() == shipped.weights
         assert card["commit"] and len(card["commit"]) == 40 and card["command"].startswith("aerosurv train ")
-        assert card["training"]["episodes"] > 0 and {"wall_s", "cpu_s"} <= set(card["training"])
+        assert card["training"]["episodes"] > 0 and set(TIMING_FIELDS) <= set(card["training"])
         ev = card["evaluation"]
         assert ev["episodes"] >= 3000 and ev["seed"] != card["training"]["seed"]
         lo, hi = ev["success"]["wilson95"]

@@ -9,13 +9,18 @@ import time
 from collections.abc import Callable
 
 
+def wait_until(done: Callable[[], int], least: int, proc: subprocess.Popen) -> None:
+    """Poll until `done()` reaches `least`, the process ends, or two minutes pass (a hung run fails later)."""
+    deadline = time.monotonic() + 120
+    while done() < least and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+
+
 def kill_and_resume(train: Callable[..., subprocess.Popen], done: Callable[[], int], least: int, total: int) -> int:
     """Start `train()`, SIGKILL it once `done()` (episodes checkpointed) reaches `least`, check that it stopped
     part-way, then run `train("--resume")` to its end; returns the episodes it was killed at."""
     proc = train()
-    deadline = time.monotonic() + 120
-    while done() < least and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
+    wait_until(done, least, proc)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     killed_at = done()
