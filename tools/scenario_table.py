@@ -40,9 +40,13 @@ BASELINES = ("random", "pursuit", "intercept")
 JSBSIM_PRESETS = ("windy", "gusty")
 
 
-def mission_of(preset: str) -> api.Mission:
-    """Calm is the base mission itself; every other preset is its scenario file."""
-    return api.load_mission("flight-cond2" if preset == scenario_rules.CALM else f"scenarios/{preset}")
+def mission_of(preset: str, spec: str = "intercept", sets: tuple[str, ...] = ()) -> api.Mission:
+    """Calm is the base mission itself; every other preset is its scenario file. A run folder's team reads
+    the observation it was trained with (a `state.observation: rich` team sees the same world richer)."""
+    run_mission = Path(spec) / "mission.yaml"
+    if run_mission.is_file():
+        sets = (f"state.observation={api.load_mission(str(run_mission)).state.observation}", *sets)
+    return api.load_mission("flight-cond2" if preset == scenario_rules.CALM else f"scenarios/{preset}", list(sets))
 
 
 def outcomes(mission: api.Mission, spec: str, seed: int, episodes: int, backend: str = "kinematic",
@@ -68,10 +72,9 @@ def cell(r: dict[str, float] | None) -> str:
 def kinematic_table(policies: dict[str, str], presets: list[str], seeds: list[int], episodes: int) -> dict:
     table: dict[str, dict[str, dict]] = {}
     for preset in presets:
-        mission = mission_of(preset)
         table[preset] = {}
         for label, spec in policies.items():
-            pooled = np.concatenate([outcomes(mission, spec, s, episodes) for s in seeds])
+            pooled = np.concatenate([outcomes(mission_of(preset, spec), spec, s, episodes) for s in seeds])
             table[preset][label] = rate(pooled == Outcome.SUCCESS)
             print(f"{preset} {label}: {cell(table[preset][label])}", file=sys.stderr, flush=True)
     return table
@@ -80,8 +83,8 @@ def kinematic_table(policies: dict[str, str], presets: list[str], seeds: list[in
 def jsbsim_table(policies: dict[str, str], seed: int, episodes: int, workers: int) -> list[dict]:
     rows = []
     for preset in JSBSIM_PRESETS:
-        mission = mission_of(preset)
         for label, spec in policies.items():
+            mission = mission_of(preset, spec)
             kin = outcomes(mission, spec, seed, episodes)
             jsb = outcomes(mission, spec, seed, episodes, "jsbsim", workers)
             rows.append({"preset": preset, "policy": label, "kinematic": rate(kin == Outcome.SUCCESS),
