@@ -1,52 +1,63 @@
-"""Teams against the force law and against their own best-response evader, greedy, on the same held-out episodes.
+"""Teams against the force law and against best-response evaders, greedy, on the same held-out episodes.
 
 Why: docs/robust.md asks whether the pool-trained team keeps more of its success against a fresh best
-response than plain MAPPO keeps against its own; this evaluates each TEAM=EVADER pair with the calls
-`aerosurv evaluate --policy TEAM --greedy [--ufv-policy EVADER]` makes and prints a markdown table of success
-and reached rates with 95 % Wilson intervals.
+response than plain MAPPO keeps against its own. Against such an evader, success and "reached" are two
+different questions (an evader that cannot get through is indifferent between being detected and leaving),
+so the table gives success, reached and escaped side by side. Each TEAM=EVADER pair is evaluated with the
+calls `aerosurv evaluate --policy TEAM --greedy [--ufv-policy EVADER]` makes, on SEEDS x EPISODES held-out
+episodes (seeds s + 2^32, those of tools/exploitability.py), pooled, 95 % Wilson intervals:
 
-    .venv/bin/python tools/robust_table.py paper-calibrated-cond2 runs/plain=runs/plain_br runs/pool=runs/pool_br
+    .venv/bin/python tools/robust_table.py quickstart pretrained:quickstart=runs/br/plain RUN=runs/br/robust
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from aerosurv_fdm import api
-from aerosurv_fdm.bench.report import wilson
-from aerosurv_fdm.world.base import Outcome
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-HELD_OUT = 4294967297  # seeds.held_out(1): `aerosurv evaluate`'s default seed for a mission seeded 1
+from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py beside this file)
+
+from aerosurv_fdm import api  # noqa: E402
+from aerosurv_fdm.errors import run_tool  # noqa: E402
+from aerosurv_fdm.world.base import Outcome  # noqa: E402
+
+HELD_OUT = 2**32
+SHOWN = (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED)
 
 
-def rates(mission: object, team: str, evader: str | None, episodes: int, seed: int) -> dict[Outcome, tuple]:
-    """Success and reached rates of `team` (greedy) against `evader` (None: the force law): (%, 'p [lo, hi]')."""
-    result = api.evaluate_policy(mission, team, episodes=episodes, seed=seed, ufv_policy=evader, greedy=True)
-    out = {}
-    for outcome in (Outcome.SUCCESS, Outcome.REACHED):
-        k = int(np.sum(result.outcomes == outcome))
-        lo, hi = wilson(k, episodes)
-        out[outcome] = 100 * k / episodes, f"{100 * k / episodes:.2f} [{100 * lo:.2f}, {100 * hi:.2f}]"
-    return out
+def row(mission: api.Mission, team: str, evader: str | None, seeds: list[int], episodes: int) -> list[str]:
+    """Success, reached and escaped of `team` (greedy) against `evader` (None: the force law)."""
+    outcomes = np.concatenate([api.evaluate_policy(mission, team, episodes=episodes, seed=s + HELD_OUT,
+                                                   ufv_policy=evader, greedy=True).outcomes for s in seeds])
+    return [f"`{team}`", "force law" if evader is None else f"`{evader}`",
+            *(shown(rate(outcomes == o)) for o in SHOWN)]
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("mission")
-    p.add_argument("pairs", nargs="+", metavar="TEAM=EVADER", help="a team and the evader trained against it")
-    p.add_argument("--episodes", type=int, default=3000)
-    p.add_argument("--seed", type=int, default=HELD_OUT)
+    p.add_argument("pairs", nargs="+", metavar="TEAM=EVADER", help="a team and an evader trained against it")
+    p.add_argument("--seeds", default="1,2,3")
+    p.add_argument("--episodes", type=int, default=1000, help="per seed")
     args = p.parse_args()
     mission = api.load_mission(args.mission)
-    print(f"mission {args.mission}, {args.episodes} episodes of seed {args.seed}, teams greedy\n")
-    print("| team | UFV | success % | reached % |\n|---|---|---|---|")
+    seeds = [int(s) for s in args.seeds.split(",")]
+    rows, teams = [], []
     for pair in args.pairs:
         team, _, evader = pair.partition("=")
-        for name, ufv in (("force law", None), (f"`{evader}`", evader)):
-            got = rates(mission, team, ufv, args.episodes, args.seed)
-            print(f"| `{team}` | {name} | {got[Outcome.SUCCESS][1]} | {got[Outcome.REACHED][1]} |")
+        if team not in teams:
+            teams.append(team)
+            rows.append(row(mission, team, None, seeds, args.episodes))
+        rows.append(row(mission, team, evader, seeds, args.episodes))
+    print(f"mission {args.mission}, {len(seeds)} x {args.episodes} episodes (seeds {args.seeds} + 2^32), "
+          "teams greedy\n")
+    print(markdown(["team", "UFV", "success %", "reached %", "escaped %"], rows))
+
 
 if __name__ == "__main__":
-    main()
+    run_tool("robust_table", main)
