@@ -5,7 +5,7 @@ response than plain MAPPO keeps against its own. Against such an evader, success
 different questions (an evader that cannot get through is indifferent between being detected and leaving),
 so the table gives success, reached and escaped side by side. Each TEAM=EVADER pair is evaluated with the
 calls `aerosurv evaluate --policy TEAM --greedy [--ufv-policy EVADER]` makes, on SEEDS x EPISODES held-out
-episodes (seeds s + 2^32, those of tools/exploitability.py), pooled, 95 % Wilson intervals:
+episodes (seeds s + 2^32, tools/exploitability.py's `held_out`), pooled, 95 % Wilson intervals:
 
     .venv/bin/python tools/robust_table.py quickstart pretrained:quickstart=runs/br/plain RUN=runs/br/robust
 """
@@ -20,20 +20,19 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py beside this file)
+from exploitability import held_out  # noqa: E402  (tools/exploitability.py beside this file)
+from rates import markdown, rate, shown  # noqa: E402
 
 from aerosurv_fdm import api  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
 
-HELD_OUT = 2**32
 SHOWN = (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED)
 
 
 def row(mission: api.Mission, team: str, evader: str | None, seeds: list[int], episodes: int) -> list[str]:
     """Success, reached and escaped of `team` (greedy) against `evader` (None: the force law)."""
-    outcomes = np.concatenate([api.evaluate_policy(mission, team, episodes=episodes, seed=s + HELD_OUT,
-                                                   ufv_policy=evader, greedy=True).outcomes for s in seeds])
+    outcomes = np.concatenate([r.outcomes for r in held_out(mission, team, seeds, episodes, evader)])
     return [f"`{team}`", "force law" if evader is None else f"`{evader}`",
             *(shown(rate(outcomes == o)) for o in SHOWN)]
 

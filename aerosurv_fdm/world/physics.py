@@ -41,7 +41,6 @@ from aerosurv_fdm.world.rules import (
     SUCCESS,
     closest_to_still_searchers,
     closest_to_still_ufv,
-    commanded_leg,
     failure,
     first_contact,
     polyline_at,
@@ -150,17 +149,13 @@ def _ufv_move(ux: float, uy: float, uh: float, dx: float, dy: float, repel: np.n
               wy: float, p: PhysicsParams) -> tuple:
     """The UFV's leg: (heading, ground vx, vy per step, end x, end y, arrived). It flies the commanded heading
     `cmd` (a learned evader), or, when cmd is NaN, the force law of the searchers at `repel` (n, 2)."""
-    commanded = cmd == cmd
     if p.windy:
-        if commanded:
+        if cmd == cmd:  # not NaN
             fx, fy = math.cos(cmd), math.sin(cmd)
         else:
             fx, fy = ufv_force(ux, uy, dx, dy, repel, p)
         return ufv_leg_wind(ux, uy, uh, dx, dy, fx, fy, wx, wy, p)
-    if commanded:
-        h, nx, ny, arrived = commanded_leg(ux, uy, uh, dx, dy, cmd, p)
-    else:
-        h, nx, ny, arrived = ufv_leg(ux, uy, uh, dx, dy, repel, p)
+    h, nx, ny, arrived = ufv_leg(ux, uy, uh, dx, dy, repel, cmd, p)
     return h, p.ufv_step * math.cos(h), p.ufv_step * math.sin(h), nx, ny, arrived
 
 

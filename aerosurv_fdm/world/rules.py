@@ -60,26 +60,21 @@ def ufv_force(ux: float, uy: float, dx: float, dy: float, sxy: np.ndarray, p: Ph
 
 
 @numba.njit(cache=True)
-def ufv_leg(ux: float, uy: float, uh: float, dx: float, dy: float, sxy: np.ndarray, p: PhysicsParams) -> tuple:
+def ufv_leg(ux: float, uy: float, uh: float, dx: float, dy: float, sxy: np.ndarray, cmd: float,
+            p: PhysicsParams) -> tuple:
     """The UFV's next leg: (heading, end x, end y, arrived). Straight onto its destination when that is
-    within one step, else along F_a + F_r of the searchers at sxy (n, 2); heading kept if the force is 0."""
+    within one step, else along the commanded heading `cmd` (a learned evader) or, when cmd is NaN, along
+    F_a + F_r of the searchers at sxy (n, 2); heading kept if the force is 0."""
     dd = math.hypot(dx - ux, dy - uy)
     if dd <= p.ufv_step:
         return (math.atan2(dy - uy, dx - ux) if dd > 0.0 else uh), dx, dy, True
-    fx, fy = ufv_force(ux, uy, dx, dy, sxy, p)
-    if fx != 0.0 or fy != 0.0:
-        uh = math.atan2(fy, fx)
+    if cmd == cmd:
+        uh = cmd
+    else:
+        fx, fy = ufv_force(ux, uy, dx, dy, sxy, p)
+        if fx != 0.0 or fy != 0.0:
+            uh = math.atan2(fy, fx)
     return uh, ux + p.ufv_step * math.cos(uh), uy + p.ufv_step * math.sin(uh), False
-
-
-@numba.njit(cache=True)
-def commanded_leg(ux: float, uy: float, uh: float, dx: float, dy: float, heading: float, p: PhysicsParams) -> tuple:
-    """`ufv_leg` for a commanded heading (a learned evader): (heading, end x, end y, arrived); the rule "the
-    destination within one step: straight onto it, arrived" holds for it too."""
-    dd = math.hypot(dx - ux, dy - uy)
-    if dd <= p.ufv_step:
-        return (math.atan2(dy - uy, dx - ux) if dd > 0.0 else uh), dx, dy, True
-    return heading, ux + p.ufv_step * math.cos(heading), uy + p.ufv_step * math.sin(heading), False
 
 
 @numba.njit(cache=True)
