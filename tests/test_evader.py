@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,11 +13,11 @@ from aerosurv_fdm import api
 from aerosurv_fdm.bench.cells import root_seed
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.evasion import view
-from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
+from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer, ending_reward
 from aerosurv_fdm.learn.evader_policy import load_evader
 from aerosurv_fdm.learn.trainer import Trainer
 from aerosurv_fdm.policies.baselines import InterceptPolicy
-from aerosurv_fdm.world.base import Episodes
+from aerosurv_fdm.world.base import Episodes, Outcome
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
 TINY = EvaderConfig(envs=64, hidden=16, epochs=2, minibatches=2)
@@ -109,6 +110,25 @@ def test_a_resume_against_another_team_is_refused(evader_run, tmp_path, capsys):
     assert err.count("\n") == 1 and "trained against 'intercept'" in err
 
 
+def test_the_tie_break_prices_only_the_endings_it_names():
+    endings = np.array([Outcome.REACHED, Outcome.SUCCESS, Outcome.ESCAPED, Outcome.TIMEOUT, Outcome.RUNNING])
+    assert ending_reward(endings, "either").tolist() == [1.0, 0.0, 0.0, 0.0, 0.0]
+    assert ending_reward(endings, "leave").tolist() == [1.0, -1.0, 0.0, 0.0, 0.0]
+    assert ending_reward(endings, "stay").tolist() == [1.0, 0.0, -1.0, 0.0, 0.0]
+
+
+def test_a_tie_break_changes_what_the_evader_learns_and_a_resume_must_keep_it(evader_run, tmp_path, capsys):
+    mission = api.load_mission("paper-cond2")
+    leave = tmp_path / "leave"
+    EvaderTrainer(mission, leave, "intercept", InterceptPolicy(mission), episodes=640,
+                  config=dataclasses.replace(TINY, if_blocked="leave")).run()
+    assert metrics_rows(leave) != metrics_rows(evader_run)  # the same episodes and seed, another reward
+    assert main(["train", "paper-cond2", "--side", "ufv", "--against", "intercept", "--out", str(leave),
+                 "--resume", "--episodes", "1280", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "trained with --if-blocked leave, not either" in err, err
+
+
 @pytest.fixture(scope="module")
 def team_runs(tmp_path_factory):
     """A tiny MAPPO team folder and a tiny PSw/EV one."""
@@ -139,6 +159,7 @@ def test_an_evader_is_not_a_team(evader_run, capsys):
 
 @pytest.mark.parametrize("argv,says", [(["--against", "intercept"], "--against is for --side ufv only"),
                                        (["--side", "ufv"], "--side ufv needs --against"),
+                                       (["--if-blocked", "leave"], "--if-blocked is for --side ufv"),
                                        (["--side", "ufv", "--against", "nonsense"], "not a baseline")])
 def test_train_side_errors_are_one_line_exit_2(tmp_path, capsys, argv, says):
     code = main(["train", "paper-cond2", "--out", str(tmp_path / "x"), "--quiet", *argv])

@@ -15,7 +15,6 @@ headings and the evasion, so it is a yardstick of how much room a learner had, n
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -23,8 +22,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from aerosurv_fdm import mission as mission_mod  # noqa: E402
+import mission_args  # noqa: E402  (tools/mission_args.py beside this file)
+
 from aerosurv_fdm.errors import run_tool
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies.baselines import intercept_time  # noqa: E402
@@ -68,14 +69,9 @@ def share(mission: Mission, episodes: int, seed: int) -> float:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("mission")
-    p.add_argument("--episodes", type=int, default=20000)
-    p.add_argument("--seed", type=int, default=1001, help="the episodes' root seed (default 1001, the benchmark's)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-    p.add_argument("--json", action="store_true")
-    args = p.parse_args()
-    mission = mission_mod.load(args.mission, tuple(args.overrides))
+    args = mission_args.parser(__doc__, 20000, 1001, "the episodes' root seed (default 1001, the benchmark's)"
+                               ).parse_args()
+    mission = mission_args.mission(args)
     value = share(mission, args.episodes, args.seed)
     result = {"mission": mission.name, "episodes": args.episodes, "seed": args.seed, "reachable_rate": value}
     print(json.dumps(result) if args.json else f"{mission.name}: {100 * value:.2f} % of {args.episodes} episodes "

@@ -31,15 +31,18 @@ def train(mission: Mission, run_dir: str | Path | None = None, *, episodes: int 
 
 
 def make_evader_trainer(mission: Mission, run_dir: str | Path, against: str, *, episodes: int | None = None,
-                        progress: TrainingProgress | None = None, greedy: bool = False) -> Any:
+                        progress: TrainingProgress | None = None, greedy: bool = False,
+                        if_blocked: str = "either") -> Any:
     """The trainer of a best-response evader (the UFV as a learner, `learn.evader`) against the fixed team
     `against` (any --policy spec; `greedy`: its argmax actions, as `evaluate --greedy` flies it) into
-    `run_dir`: `run(resume)` -> TrainingSummary."""
-    from aerosurv_fdm.learn.evader import EvaderTrainer
+    `run_dir`: `run(resume)` -> TrainingSummary. `if_blocked` ('either', 'leave', 'stay'): what the evader
+    prefers where it cannot get through (`learn.evader.IF_BLOCKED`; 'either': the reward for arrival alone)."""
+    from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
     from aerosurv_fdm.policies.resolve import make_policy
 
     return EvaderTrainer(mission, Path(run_dir), f"{against} (greedy)" if greedy else against,
-                         make_policy(against, mission, greedy=greedy), episodes=episodes, progress=progress)
+                         make_policy(against, mission, greedy=greedy), episodes=episodes, progress=progress,
+                         config=EvaderConfig(if_blocked=if_blocked))
 
 
 def make_pool_trainer(mission: Mission, run_dir: str | Path, *, progress: TrainingProgress | None = None,

@@ -33,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="--side ufv: the team the evader learns to beat (any --policy spec)")
     p.add_argument("--greedy", action="store_true",
                    help="--side ufv: the --against team plays its argmax actions (as `evaluate --greedy` flies it)")
+    p.add_argument("--if-blocked", choices=("either", "leave", "stay"), default=None,
+                   help="--side ufv: what the evader prefers where it cannot get through: either (default: it is "
+                   "paid for arriving only), leave (being detected costs it 1) or stay (leaving costs it 1)")
     p.add_argument("--opponents", choices=api.opponent_choices(), default="force-law",
                    help="the team's UFV: force-law (default) or pool (MAPPO against the force law and a growing "
                    "pool of best-response evaders, the mission's pool: schedule; docs/robust.md)")
@@ -58,6 +61,8 @@ def _check_side(args: argparse.Namespace) -> None:
         raise AerosurvError("--against is for --side ufv only (the team a learned evader trains against)")
     if args.side == "ufv" and args.learner:
         raise AerosurvError("--learner chooses the team's learner; --side ufv trains the evader (PPO)")
+    if args.if_blocked and args.side != "ufv":
+        raise AerosurvError("--if-blocked is for --side ufv (the learned evader's reward)")
     if args.greedy and args.side != "ufv":
         raise AerosurvError("--greedy is for --side ufv (how the --against team plays)")
     if args.opponents == "pool" and args.side == "ufv":
@@ -84,7 +89,7 @@ def main(args: argparse.Namespace) -> int:
 
     if args.side == "ufv":
         trainer = api.make_evader_trainer(mission, run_dir, args.against, episodes=args.episodes, progress=progress,
-                                          greedy=args.greedy)
+                                          greedy=args.greedy, if_blocked=args.if_blocked or "either")
     elif args.opponents == "pool":
         if args.episodes is not None:
             raise AerosurvError("--opponents pool: mappo.episodes and the mission's pool: section set every phase's "

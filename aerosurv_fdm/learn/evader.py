@@ -6,7 +6,10 @@ sentinel exactly as in `evaluate`, the evader through `evasion.view` and `world.
 `epochs` passes of clipped PPO (`mappo.gae`, `mappo.surrogate`, `mappo.descend`) over every evader decision.
 
 Reward: 1 when the episode ends REACHED (the destination, undetected), 0 for any other ending, so
-leaving the area or running out the clock earns nothing. Optional potential-based shaping adds
+leaving the area or running out the clock earns nothing. An evader that cannot get through is then
+indifferent between being detected and leaving, and its seed decides which it does; `if_blocked` (opt-in,
+`aerosurv train --if-blocked`) breaks the tie: "leave" costs it 1 when it is detected (it minimises the
+team's success), "stay" costs it 1 when it leaves (it stays and tries). Optional potential-based shaping adds
 gamma Phi(s') - Phi(s), Phi = -shaping_coef * (distance to the destination / area diameter) while the
 episode runs and 0 once it ended: shaping of that form leaves the optimal policy unchanged.
 
@@ -65,6 +68,18 @@ class EvaderConfig:
     entropy: float = 0.01
     max_grad_norm: float = 0.5
     shaping_coef: float = 1.0
+    if_blocked: str = "either"  # IF_BLOCKED: what the evader prefers where it cannot get through
+
+
+# if_blocked -> (reward when the team detects the UFV, reward when the UFV leaves the area)
+IF_BLOCKED = {"either": (0.0, 0.0), "leave": (-1.0, 0.0), "stay": (0.0, -1.0)}
+
+
+def ending_reward(outcome: np.ndarray, if_blocked: str) -> np.ndarray:
+    """(B,) the evader's reward for the endings `outcome` (Outcome codes; RUNNING and TIMEOUT earn 0)."""
+    detected, escaped = IF_BLOCKED[if_blocked]
+    return np.select([outcome == Outcome.REACHED, outcome == Outcome.SUCCESS, outcome == Outcome.ESCAPED],
+                     [1.0, detected, escaped], 0.0)
 
 
 def _seed_generator(seed: int, stream: int) -> np.random.Generator:
@@ -117,7 +132,7 @@ def rollout(world: KinematicWorld, team: Policy, sentinel: Sentinel, episodes: E
         truth = world.step(team_actions)
         phi_next = potential(world, cfg.shaping_coef)
         reward = np.where(alive, cfg.gamma * phi_next - phi, 0.0)
-        reward += (alive & (truth.outcome == Outcome.REACHED)).astype(float)
+        reward += np.where(alive, ending_reward(truth.outcome, cfg.if_blocked), 0.0)
         phi = phi_next
         v = np.zeros(b)
         v[idx] = value.numpy()
@@ -201,7 +216,11 @@ class EvaderTrainer:
         self.folder.check_seed(meta)
         if meta.get("against") != self.against:
             raise CheckpointError(f"{ckpt}: trained against {meta.get('against')!r}, not {self.against!r}")
-        if meta.get("config") != self._settings() or meta.get("interface") != view.interface():
+        recorded = {"if_blocked": "either", **meta.get("config", {})}  # runs from before the option: "either"
+        if recorded["if_blocked"] != self.cfg.if_blocked:
+            raise CheckpointError(f"{ckpt}: trained with --if-blocked {recorded['if_blocked']}, not "
+                                  f"{self.cfg.if_blocked}")
+        if recorded != self._settings() or meta.get("interface") != view.interface():
             raise CheckpointError(f"{ckpt}: trained with other evader settings or another observation")
         self.nets.load_state_dict(tensors["nets"])
         self.optimiser.load_state_dict(tensors["optimiser"])
@@ -249,5 +268,5 @@ class EvaderTrainer:
         return TrainingSummary(run_dir=self.run_dir, episodes=total, trained_now=trained,
                                block_success=tuple(r["success_rate"] for r in rows), wall_s=round(wall, 3),
                                cpu_s=round(cpu, 3), learner="evader",
-                               details={"against": self.against,
+                               details={"against": self.against, "if_blocked": cfg.if_blocked,
                                         "final_reached_rate": rows[-1]["reached_rate"] if rows else None})
