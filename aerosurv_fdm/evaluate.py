@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 
 # EvalResult, Trajectory and outcome_name live in results.py; they are named here for older imports.
 __all__ = ["BATCH", "EPISODE_S", "EvalResult", "EvalTask", "Evaluation", "Recorder", "StepHook", "Trajectory",
-           "evaluate", "outcome_name", "run", "stream", "write_per_episode"]
+           "collect", "evaluate", "outcome_name", "run", "stream", "write_per_episode"]
 
 BATCH = {"kinematic": 100_000, "jsbsim": 1}  # episodes per world: the kinematic kernels vectorise, JSBSim does not
 # Seconds of one paper-cond2 episode (pursuit) on a 2-core machine: they set the chunk size for Ray, where
@@ -172,13 +172,20 @@ def stream(task: EvalTask, runner: parallel.Runner, chunk: int | None = None,
     return runner.map(task, ranges, [hi - lo for lo, hi in ranges], progress)
 
 
+def collect(task: EvalTask, runner: parallel.Runner, chunk: int | None = None,
+            progress: parallel.Ticker | None = None) -> Evaluation:
+    """The whole evaluation on a runner already open (several evaluations share one Ray session), as one result."""
+    start = time.perf_counter()
+    return Evaluation.concat(list(stream(task, runner, chunk, progress)), time.perf_counter() - start)
+
+
 def run(task: EvalTask, workers: parallel.Workers, chunk: int | None = None,
         progress: parallel.Ticker | None = None) -> tuple[Evaluation, parallel.Runner]:
     """The whole evaluation on `workers`, as one result (wall time includes Ray's start-up)."""
     start = time.perf_counter()
     with parallel.Runner(workers) as runner:
-        parts = list(stream(task, runner, chunk, progress))
-    return Evaluation.concat(parts, time.perf_counter() - start), runner
+        result = collect(task, runner, chunk, progress)
+    return dataclasses.replace(result, wall_s=time.perf_counter() - start), runner
 
 
 def write_per_episode(path: Path, result: Evaluation) -> Path:

@@ -94,14 +94,14 @@ def run_pipeline(mission: Mission, run_dir: Path | None = None, *, episodes: int
     policies: dict[str, Policy] = {"trained": trained.policy, **{n: cls(mission) for n, cls in BASELINES.items()}}
     workers = workers or parallel.Workers(1)
 
-    def on(backend: str, name: str, count: int) -> Evaluation:
+    def on(runner: parallel.Runner, backend: str, name: str, count: int) -> Evaluation:
         task = evaluate.EvalTask(mission, backend, policies[name], episode_set.take(slice(0, count)), eval_seed,
                                  record=plot_episodes if backend == "kinematic" else count)
-        result, _ = evaluate.run(task, workers)
-        return Evaluation.of(result, mission.name, name, backend, eval_seed)
+        return Evaluation.of(evaluate.collect(task, runner), mission.name, name, backend, eval_seed)
 
-    evaluations = {name: on("kinematic", name, eval_episodes) for name in policies}
-    flights = on("jsbsim", "trained", min(fly_episodes, eval_episodes)) if fly_episodes else None
+    with parallel.Runner(workers) as runner:  # one Ray session for every evaluation (a start costs seconds)
+        evaluations = {name: on(runner, "kinematic", name, eval_episodes) for name in policies}
+        flights = on(runner, "jsbsim", "trained", min(fly_episodes, eval_episodes)) if fly_episodes else None
     pictures = _draw(mission, run_dir / "episodes", evaluations, flights) if plot_episodes or flights else ()
     curve = run_dir / CURVE_FILE
     if curve.is_file():  # redrawn with the baselines' success on the same evaluation, so the gap is in sight
