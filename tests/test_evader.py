@@ -12,6 +12,7 @@ from support.cli import metrics_rows
 from aerosurv_fdm import api
 from aerosurv_fdm.bench.cells import root_seed
 from aerosurv_fdm.cli import main
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evasion import view
 from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer, ending_reward
 from aerosurv_fdm.learn.evader_policy import load_evader
@@ -115,6 +116,12 @@ def test_the_tie_break_prices_only_the_endings_it_names():
     assert ending_reward(endings, "either").tolist() == [1.0, 0.0, 0.0, 0.0, 0.0]
     assert ending_reward(endings, "leave").tolist() == [1.0, -1.0, 0.0, 0.0, 0.0]
     assert ending_reward(endings, "stay").tolist() == [1.0, 0.0, -1.0, 0.0, 0.0]
+
+
+def test_an_unknown_tie_break_is_refused_before_training(tmp_path):
+    mission = api.load_mission("paper-cond2")
+    with pytest.raises(AerosurvError, match="expected one of either, leave, stay"):
+        api.make_evader_trainer(mission, tmp_path / "x", "intercept", if_blocked="sometimes")
 
 
 def test_a_tie_break_changes_what_the_evader_learns_and_a_resume_must_keep_it(evader_run, tmp_path, capsys):

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evasion import view
 from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
@@ -187,6 +188,8 @@ class EvaderTrainer:
                  config: EvaderConfig | None = None) -> None:
         self.mission, self.run_dir, self.against, self.team = mission, Path(run_dir), against, team
         self.episodes, self.progress, self.cfg = episodes, progress, config or EvaderConfig()
+        if self.cfg.if_blocked not in IF_BLOCKED:
+            raise AerosurvError(f"if_blocked {self.cfg.if_blocked!r}: expected one of {', '.join(IF_BLOCKED)}")
         self.folder = RunFolder(self.run_dir, mission, CHECKPOINT)
         torch.set_num_threads(1)  # one thread, as MAPPO: the machine's cores are shared
         self.nets = make_nets(self.cfg.hidden, mission.seed)
