@@ -289,6 +289,7 @@ def test_ctrl_c_in_training_says_how_to_resume(command, tmp_path):
     assert training["episodes"] == done + 100 and training["trained_now"] == 100
 
 
+@pytest.mark.slow  # compiles every kernel into an empty cache (about 30 s); the next test covers the mechanism
 def test_compile_notice_only_when_numba_compiles(tmp_path):
     """Defect 13: about 12 s of silence while the kernels compile on a first run."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
