@@ -14,7 +14,8 @@ from aerosurv_fdm.bench.cells import root_seed
 from aerosurv_fdm.cli import main
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evasion import view
-from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer, ending_reward
+from aerosurv_fdm.evasion.reward import ending_reward
+from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
 from aerosurv_fdm.learn.evader_policy import load_evader
 from aerosurv_fdm.learn.trainer import Trainer
 from aerosurv_fdm.policies.baselines import InterceptPolicy

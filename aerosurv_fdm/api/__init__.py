@@ -53,6 +53,7 @@ from aerosurv_fdm.api.training import (
     plan_sweep,
     run_pipeline,
     run_sweep,
+    tie_breaks,
     train,
     training_devices,
     with_seed,
@@ -76,5 +77,5 @@ __all__ = [
     "replay_record", "run_pilot", "run_pipeline", "run_sweep", "stream_tlog", "train", "training_devices",
     "with_seed", "write_acmi", "write_html", "write_kml", "write_per_episode", "write_plan", "write_sweep_report",
     "bench_suites", "bench_table", "leaderboard", "plan_bench", "pretrained_card", "pretrained_teams", "run_bench",
-    "make_evader", "make_evader_trainer", "make_pool_trainer", "opponent_choices",
+    "make_evader", "make_evader_trainer", "make_pool_trainer", "opponent_choices", "tie_breaks",
 ]

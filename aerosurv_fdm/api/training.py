@@ -36,7 +36,7 @@ def make_evader_trainer(mission: Mission, run_dir: str | Path, against: str, *, 
     """The trainer of a best-response evader (the UFV as a learner, `learn.evader`) against the fixed team
     `against` (any --policy spec; `greedy`: its argmax actions, as `evaluate --greedy` flies it) into
     `run_dir`: `run(resume)` -> TrainingSummary. `if_blocked` ('either', 'leave', 'stay'): what the evader
-    prefers where it cannot get through (`learn.evader.IF_BLOCKED`; 'either': the reward for arrival alone)."""
+    prefers where it cannot get through (`evasion.reward`; 'either': the reward for arrival alone)."""
     from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
     from aerosurv_fdm.policies.resolve import make_policy
 
@@ -67,6 +67,13 @@ def learners() -> dict[str, str]:
     from aerosurv_fdm.learn import registry
 
     return {name: registry.get(name).description for name in registry.names()}
+
+
+def tie_breaks() -> tuple[str, ...]:
+    """What a learned evader may prefer where it cannot get through (`--if-blocked` choices)."""
+    from aerosurv_fdm.evasion.reward import IF_BLOCKED
+
+    return tuple(IF_BLOCKED)
 
 
 def opponent_choices() -> tuple[str, ...]:

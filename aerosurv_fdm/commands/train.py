@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="--side ufv: the team the evader learns to beat (any --policy spec)")
     p.add_argument("--greedy", action="store_true",
                    help="--side ufv: the --against team plays its argmax actions (as `evaluate --greedy` flies it)")
-    p.add_argument("--if-blocked", choices=("either", "leave", "stay"), default=None,
+    p.add_argument("--if-blocked", choices=api.tie_breaks(), default=None,
                    help="--side ufv: what the evader prefers where it cannot get through: either (default: it is "
                    "paid for arriving only), leave (being detected costs it 1) or stay (leaving costs it 1)")
     p.add_argument("--opponents", choices=api.opponent_choices(), default="force-law",

@@ -5,11 +5,8 @@ side by side to their end (one `physics.step` per decision step; the team acts t
 sentinel exactly as in `evaluate`, the evader through `evasion.view` and `world.command_ufv`), then
 `epochs` passes of clipped PPO (`mappo.gae`, `mappo.surrogate`, `mappo.descend`) over every evader decision.
 
-Reward: 1 when the episode ends REACHED (the destination, undetected), 0 for any other ending, so
-leaving the area or running out the clock earns nothing. An evader that cannot get through is then
-indifferent between being detected and leaving, and its seed decides which it does; `if_blocked` (opt-in,
-`aerosurv train --if-blocked`) breaks the tie: "leave" costs it 1 when it is detected (it minimises the
-team's success), "stay" costs it 1 when it leaves (it stays and tries). Optional potential-based shaping adds
+Reward: `evasion.reward` (1 when the episode ends REACHED, the destination undetected; 0 for any other
+ending unless `if_blocked` prices being detected or leaving). Optional potential-based shaping adds
 gamma Phi(s') - Phi(s), Phi = -shaping_coef * (distance to the destination / area diameter) while the
 episode runs and 0 once it ended: shaping of that form leaves the optimal policy unchanged.
 
@@ -34,6 +31,7 @@ import torch
 
 from aerosurv_fdm.errors import AerosurvError
 from aerosurv_fdm.evasion import view
+from aerosurv_fdm.evasion.reward import IF_BLOCKED, ending_reward
 from aerosurv_fdm.learn import mappo_checkpoint
 from aerosurv_fdm.learn.checkpoint import CheckpointError
 from aerosurv_fdm.learn.evader_net import EvaderNets
@@ -42,7 +40,7 @@ from aerosurv_fdm.learn.run_folder import OUTCOMES, RunFolder, TrainingSummary
 from aerosurv_fdm.mission import Mission
 from aerosurv_fdm.policies import Policy, start_episodes
 from aerosurv_fdm.sentinel import Sentinel
-from aerosurv_fdm.world.base import Episodes, Outcome
+from aerosurv_fdm.world.base import Episodes
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng
 from aerosurv_fdm.world.kinematic import KinematicWorld
 
@@ -71,16 +69,6 @@ class EvaderConfig:
     shaping_coef: float = 1.0
     if_blocked: str = "either"  # IF_BLOCKED: what the evader prefers where it cannot get through
 
-
-# if_blocked -> (reward when the team detects the UFV, reward when the UFV leaves the area)
-IF_BLOCKED = {"either": (0.0, 0.0), "leave": (-1.0, 0.0), "stay": (0.0, -1.0)}
-
-
-def ending_reward(outcome: np.ndarray, if_blocked: str) -> np.ndarray:
-    """(B,) the evader's reward for the endings `outcome` (Outcome codes; RUNNING and TIMEOUT earn 0)."""
-    detected, escaped = IF_BLOCKED[if_blocked]
-    return np.select([outcome == Outcome.REACHED, outcome == Outcome.SUCCESS, outcome == Outcome.ESCAPED],
-                     [1.0, detected, escaped], 0.0)
 
 
 def _seed_generator(seed: int, stream: int) -> np.random.Generator:
