@@ -29,6 +29,7 @@ import mission_args  # noqa: E402  (tools/mission_args.py and tools/rates.py bes
 from rates import rate, shown  # noqa: E402
 
 from aerosurv_fdm.errors import AerosurvError, run_tool  # noqa: E402
+from aerosurv_fdm.evaluate import evaluate  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies import Policy  # noqa: E402
 from aerosurv_fdm.policies.resolve import make_policy  # noqa: E402
@@ -53,8 +54,8 @@ class Planner:
             raise AerosurvError("the base policy keeps memory, and a copy of the world cannot copy it")
         self.mission, self.policy, self.seed = mission, policy, seed
         self.sentinel = Sentinel.for_mission(mission)
-        n, a = mission.searchers.count, len(mission.actions.deltas_deg)
-        self.joint = np.array(list(itertools.product(range(a), repeat=n)), dtype=np.int64)  # (J, n)
+        self.shape = (len(mission.actions.deltas_deg),) * mission.searchers.count  # actions per searcher
+        self.joint = np.array(list(itertools.product(*map(range, self.shape))), dtype=np.int64)  # (J, n), row-major
 
     def act(self, world: KinematicWorld, episodes: Episodes) -> np.ndarray:
         """The base policy's actions, or where a copy shows an earlier detection, that copy's first action
@@ -66,7 +67,7 @@ class Planner:
         for lo in range(0, len(running), ROWS):
             rows = running[lo:lo + ROWS]
             ends = self._copies_end(world, episodes.take(rows), rows)
-            own = (chosen[rows][:, None, :] == self.joint[None]).all(axis=2).argmax(axis=1)
+            own = np.ravel_multi_index(tuple(chosen[rows].T), self.shape)  # the base action's row of `joint`
             best = ends.argmin(axis=1)
             better = ends[np.arange(len(rows)), best] < ends[np.arange(len(rows)), own]
             chosen[rows[better]] = self.joint[best[better]]
@@ -99,11 +100,10 @@ def finish(world: KinematicWorld, policy: Policy, sentinel: Sentinel, seed: int)
 
 def outcomes(mission: Mission, policy: Policy, episodes: Episodes, seed: int, planned: bool) -> np.ndarray:
     """(episodes,) Outcome codes of the base policy alone, or of the rollout planner over it."""
+    if not planned:
+        return evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes, seed).outcomes
     world = KinematicWorld(mission)
     world.reset(episodes)
-    if not planned:
-        finish(world, policy, Sentinel.for_mission(mission), seed)
-        return world.truth.outcome.copy()
     planner = Planner(mission, policy, seed)
     while world.truth.running.any():
         world.step(planner.act(world, episodes))

@@ -70,7 +70,6 @@ class EvaderConfig:
     if_blocked: str = "either"  # IF_BLOCKED: what the evader prefers where it cannot get through
 
 
-
 def _seed_generator(seed: int, stream: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
 
