@@ -105,3 +105,24 @@ def test_a_pool_folder_and_a_plain_one_do_not_mix(pool_run, tmp_path, capsys):
     assert "pass --resume" in capsys.readouterr().err
     assert _pool(copy, "--resume", "--set", "pool.evader_episodes=512") == 2
     assert "another schedule" in capsys.readouterr().err
+
+
+def test_the_pools_tie_break_reaches_its_evaders_and_a_resume_must_keep_it(pool_run, tmp_path, capsys):
+    assert _pool(tmp_path / "stay", "--set", "pool.if_blocked=stay") == 0
+    stay = tmp_path / "stay"
+    assert metrics_rows(stay)[:2] == metrics_rows(pool_run)[:2]  # team phase 0 meets no evader
+    assert metrics_rows(stay / "evaders" / "1") != metrics_rows(pool_run / "evaders" / "1")
+    capsys.readouterr()
+    assert _pool(stay, "--resume") == 2
+    assert "another schedule" in capsys.readouterr().err
+    assert _pool(stay, "--resume", "--set", "pool.if_blocked=stay") == 0
+
+
+def test_a_pool_run_from_before_the_tie_break_resumes_as_either(pool_run, tmp_path, capsys):
+    old = tmp_path / "old"
+    shutil.copytree(pool_run, old)
+    state = json.loads((old / "pool.json").read_text())
+    del state["schedule"]["if_blocked"]
+    (old / "pool.json").write_text(json.dumps(state))
+    assert _pool(old, "--resume") == 0
+    assert "nothing to train" in capsys.readouterr().out

@@ -27,7 +27,7 @@ import numpy as np
 
 from aerosurv_fdm.evasion.pool import PoolEvader
 from aerosurv_fdm.learn import mappo_checkpoint
-from aerosurv_fdm.learn.evader import EvaderTrainer
+from aerosurv_fdm.learn.evader import EvaderConfig, EvaderTrainer
 from aerosurv_fdm.learn.evader_policy import load_evader
 from aerosurv_fdm.learn.mappo import MappoTrainer
 from aerosurv_fdm.learn.mappo_policy import load_policy
@@ -87,6 +87,8 @@ class PoolTrainer:
         try:
             saved = json.loads(self.state_file.read_text(encoding="utf-8"))
             done = list(saved["done"])
+            # pool runs from before `pool.if_blocked` trained their evaders as "either"
+            saved["schedule"] = {"if_blocked": "either", **saved["schedule"]}
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise RunError(f"{self.state_file}: not a readable pool state ({exc})") from None
         if {k: saved.get(k) for k in self._state()} != self._state():
@@ -140,6 +142,6 @@ class PoolTrainer:
         team = load_policy(self.run_dir, self.mission, greedy=True)
         folder = self.run_dir / EVADERS / str(k)
         trainer = EvaderTrainer(mission, folder, f"the pool's team after team phase {k - 1} (greedy)", team,
-                                episodes=cfg.evader_episodes,
+                                episodes=cfg.evader_episodes, config=EvaderConfig(if_blocked=cfg.if_blocked),
                                 progress=self._report(self.team_plan[k - 1] + (k - 1) * cfg.evader_episodes, 0))
         return trainer.run(resume=True)

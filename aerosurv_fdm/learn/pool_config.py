@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from aerosurv_fdm.evasion.reward import IF_BLOCKED
 from aerosurv_fdm.fields import param
 
 OPPONENTS = ("force-law", "pool")  # --opponents choices: whom `aerosurv train` trains the team against
@@ -28,3 +29,5 @@ class PoolConfig:
                                  "default is `aerosurv train --side ufv`'s)")
     force_law_share: float = param(0.5, lo=0.0, hi=1.0, doc="share of a team phase's episodes whose UFV flies "
                                    "the force law (the rest: the pool's evaders, equally)")
+    if_blocked: str = param("either", choices=tuple(IF_BLOCKED), doc="what each evader phase's best response "
+                            "prefers where it cannot get through (`aerosurv train --side ufv --if-blocked`)")
