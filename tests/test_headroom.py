@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from support.tools import load_tool
 
 from aerosurv_fdm import mission as mission_io
 from aerosurv_fdm.errors import AerosurvError
@@ -15,19 +12,9 @@ from aerosurv_fdm.policies.resolve import make_policy
 from aerosurv_fdm.world.base import Outcome
 from aerosurv_fdm.world.episodes import draw_episodes, rng
 
-TOOLS = Path(__file__).resolve().parents[1] / "tools"
-
-
-def _tool():
-    sys.path.insert(0, str(TOOLS))  # it imports tools/rates.py beside it
-    spec = importlib.util.spec_from_file_location("headroom", TOOLS / "headroom.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 def test_the_rollout_keeps_every_detection_of_its_base_policy_and_adds_some():
-    headroom = _tool()
+    headroom = load_tool("headroom")
     mission = mission_io.load("smoke")
     policy = make_policy("intercept", mission)
     episodes = draw_episodes(rng(7, "episodes"), 60, 7)
@@ -38,7 +25,7 @@ def test_the_rollout_keeps_every_detection_of_its_base_policy_and_adds_some():
 
 
 def test_a_mission_whose_copies_would_draw_other_chances_is_refused():
-    headroom = _tool()
+    headroom = load_tool("headroom")
     mission = mission_io.load("scenarios/windy")
     with pytest.raises(AerosurvError, match="not calm"):
         headroom.Planner(mission, make_policy("intercept", mission), 1)

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
+
+from support.tools import load_tool
 
 from aerosurv_fdm import api
 from aerosurv_fdm.bench import report
@@ -13,17 +14,10 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "tools" / "leaderboard.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_readme_table_is_what_the_committed_bench_json_produces():
     bench = json.loads((RESULTS / "bench.json").read_text(encoding="utf-8"))
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert _tool().between(readme) == api.leaderboard(bench)
+    assert load_tool("leaderboard").between(readme) == api.leaderboard(bench)
     assert (RESULTS / "report.md").read_text(encoding="utf-8") == report.markdown(bench)
 
 
@@ -37,7 +31,7 @@ def test_the_committed_bench_is_the_headline_suite_with_baselines_and_shipped_te
 
 
 def test_rewrite_replaces_only_the_text_between_the_markers():
-    tool = _tool()
+    tool = load_tool("leaderboard")
     text = f"a\n{tool.START}\nold\n{tool.END}\nb\n"
     assert tool.rewrite(text, "new") == f"a\n{tool.START}\nnew\n{tool.END}\nb\n"
     assert tool.between(tool.rewrite(text, "x\ny")) == "x\ny"
