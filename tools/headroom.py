@@ -7,8 +7,10 @@ lets the base policy fly each copy to its end, and takes the joint action whose 
 detection (the base policy's own action when it does as well). The copies know what no policy may know (the
 UFV's destination, hence its whole force-law future), so the result is what full information and one step of
 exact lookahead add to the base policy; by the rollout property it never does worse than the base policy itself.
-Calm missions and the force-law UFV only (every copy must fly exactly as the original). Run (figures quoted in
-docs/mappo.md):
+The force-law UFV only, and a perfect radar: every chance of wind, turbulence, lost commands, missed
+detections and lost searchers is a function of (seed, episode, step, searcher), so a copy meets the very same
+ones (and knows them in advance), but a radar track is the sentinel's memory, which a copy cannot share. Run
+(figures quoted in docs/mappo.md and docs/scenarios.md):
 
   .venv/bin/python tools/headroom.py flight-cond2 --policy intercept --episodes 3000 --seed 4294967297
 """
@@ -33,7 +35,6 @@ from aerosurv_fdm.evaluate import evaluate  # noqa: E402
 from aerosurv_fdm.mission import Mission  # noqa: E402
 from aerosurv_fdm.policies import Policy  # noqa: E402
 from aerosurv_fdm.policies.resolve import make_policy  # noqa: E402
-from aerosurv_fdm.scenario_rules import CONDITIONS  # noqa: E402
 from aerosurv_fdm.sentinel import Sentinel  # noqa: E402
 from aerosurv_fdm.world.base import Episodes, Outcome  # noqa: E402
 from aerosurv_fdm.world.episodes import decision_uniforms, draw_episodes, rng  # noqa: E402
@@ -46,14 +47,13 @@ class Planner:
     """The rollout planner over `policy` on `mission`'s kinematic world (seed: the policy's draws)."""
 
     def __init__(self, mission: Mission, policy: Policy, seed: int) -> None:
-        moved = [s for s, cls in CONDITIONS.items() if getattr(mission, s) != cls()]
-        if moved:
-            raise AerosurvError(f"{mission.name} is not calm ({', '.join(moved)}): a copy of its world "
-                                "would not fly as the original")
+        self.sentinel = Sentinel.for_mission(mission)
+        if self.sentinel.radar.active:
+            raise AerosurvError(f"{mission.name}'s radar keeps a track (sensing.radar_*): a copy of its world "
+                                "would not see what the original sees")
         if callable(getattr(policy, "reset", None)):
             raise AerosurvError("the base policy keeps memory, and a copy of the world cannot copy it")
         self.mission, self.policy, self.seed = mission, policy, seed
-        self.sentinel = Sentinel.for_mission(mission)
         self.shape = (len(mission.actions.deltas_deg),) * mission.searchers.count  # actions per searcher
         self.joint = np.array(list(itertools.product(*map(range, self.shape))), dtype=np.int64)  # (J, n), row-major
 
