@@ -58,17 +58,17 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("mission")
     p.add_argument("--teams", default="intercept", help="comma-separated policy specs (greedy)")
-    p.add_argument("--seeds", default="1,2,3")
+    p.add_argument("--seeds", default=[1, 2, 3], type=lambda t: [int(s) for s in t.split(",")],
+                   help="comma-separated seeds s; the episodes are those of s + 2^32")
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
     mission = api.load_mission(args.mission)
-    seeds = [int(s) for s in args.seeds.split(",")]
-    rows = [floor(mission, team, seeds, args.episodes) for team in args.teams.split(",")]
+    rows = [floor(mission, team, args.seeds, args.episodes) for team in args.teams.split(",")]
     if args.json:
-        print(json.dumps({"mission": mission.name, "seeds": seeds, "episodes": args.episodes, "rows": rows}))
+        print(json.dumps({"mission": mission.name, "seeds": args.seeds, "episodes": args.episodes, "rows": rows}))
         return
-    print(f"mission {mission.name}, {len(seeds)} x {args.episodes} held-out episodes, teams greedy\n")
+    print(f"mission {mission.name}, {len(args.seeds)} x {args.episodes} held-out episodes, teams greedy\n")
     print(markdown(["team", "arrival floor % (unreachable)", "straight UFV reached %", "unreachable, not reached"],
                    [[f"`{r['team']}`", shown(r["floor"]), shown(r["straight_reached"]),
                      str(r["unreachable_not_reached"])] for r in rows]))
