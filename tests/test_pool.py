@@ -84,6 +84,7 @@ def test_the_team_phases_after_the_first_meet_the_evaders(pool_run, tmp_path):
     (["--opponents", "pool", "--learner", "psev"], "--opponents pool trains MAPPO, not --learner psev"),
     (["--opponents", "pool", "--episodes", "64"], "not --episodes"),
     (["--greedy"], "--greedy is for --side ufv"),
+    (["--opponents", "pool", "--if-blocked", "stay"], "--set pool.if_blocked=stay"),
 ])
 def test_pool_option_errors_are_one_line_exit_2(tmp_path, capsys, argv, says):
     code = main(["train", "paper-cond2", "--out", str(tmp_path / "x"), "--quiet", *argv])

@@ -61,6 +61,9 @@ def _check_side(args: argparse.Namespace) -> None:
         raise AerosurvError("--against is for --side ufv only (the team a learned evader trains against)")
     if args.side == "ufv" and args.learner:
         raise AerosurvError("--learner chooses the team's learner; --side ufv trains the evader (PPO)")
+    if args.if_blocked and args.opponents == "pool":
+        raise AerosurvError(f"--if-blocked is for --side ufv; the pool's evaders break the tie by the mission's "
+                            f"pool.if_blocked (--set pool.if_blocked={args.if_blocked})")
     if args.if_blocked and args.side != "ufv":
         raise AerosurvError("--if-blocked is for --side ufv (the learned evader's reward)")
     if args.greedy and args.side != "ufv":
