@@ -21,24 +21,28 @@ WEATHER_AND_LOSSES = ("weather.wind_speed_ms=15", "weather.wind_from=random", "w
                       "comms.command_loss=0.2", "sensing.searcher_pd=0.7", "attrition.rate_per_h=1.0")
 
 
-@pytest.mark.parametrize("overrides", [(), WEATHER_AND_LOSSES], ids=["calm", "weather-and-losses"])
-def test_the_rollout_keeps_every_detection_of_its_base_policy_and_adds_some(overrides):
-    headroom = load_tool("headroom")
+CONDITIONS = pytest.mark.parametrize("overrides", [(), WEATHER_AND_LOSSES], ids=["calm", "weather-and-losses"])
+
+
+def _intercept_on_smoke(overrides, seed, n):
+    """The tool, `smoke` with `overrides`, intercept on it, and n episodes of `seed`."""
     mission = mission_io.load("smoke", overrides)
-    policy = make_policy("intercept", mission)
-    episodes = draw_episodes(rng(7, "episodes"), 150, 7)
+    return (load_tool("headroom"), mission, make_policy("intercept", mission),
+            draw_episodes(rng(seed, "episodes"), n, seed))
+
+
+@CONDITIONS
+def test_the_rollout_keeps_every_detection_of_its_base_policy_and_adds_some(overrides):
+    headroom, mission, policy, episodes = _intercept_on_smoke(overrides, 7, 150)
     base = headroom.outcomes(mission, policy, episodes, 7, planned=False) == Outcome.SUCCESS
     planned = headroom.outcomes(mission, policy, episodes, 7, planned=True) == Outcome.SUCCESS
     assert not np.any(base & ~planned)  # the rollout property: exact copies can only find earlier detections
     assert planned.sum() > base.sum()
 
 
-@pytest.mark.parametrize("overrides", [(), WEATHER_AND_LOSSES], ids=["calm", "weather-and-losses"])
+@CONDITIONS
 def test_a_copy_given_the_base_policys_own_action_ends_as_the_original(overrides):
-    headroom = load_tool("headroom")
-    mission = mission_io.load("smoke", overrides)
-    policy = make_policy("intercept", mission)
-    episodes = draw_episodes(rng(3, "episodes"), 100, 3)
+    headroom, mission, policy, episodes = _intercept_on_smoke(overrides, 3, 100)
     alone = evaluate(lambda: KinematicWorld(mission), policy, Sentinel.for_mission(mission), episodes, 3)
     world = KinematicWorld(mission)
     truth = world.reset(episodes)
