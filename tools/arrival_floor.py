@@ -23,11 +23,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from exploitability import HELD_OUT  # noqa: E402  (tools/exploitability.py beside this file)
-from rates import markdown, rate, shown  # noqa: E402
+from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py and tools/reachability.py beside this file)
 from reachability import reachable  # noqa: E402
 
-from aerosurv_fdm import api  # noqa: E402
+from aerosurv_fdm import api, seeds  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.evasion import view  # noqa: E402
 from aerosurv_fdm.world.base import Outcome, Truth  # noqa: E402
@@ -41,13 +40,13 @@ class Straight:
         return view.bearing(truth)
 
 
-def floor(mission: api.Mission, team: str, seeds: list[int], episodes: int) -> dict:
-    """The floor, the straight evader's arrivals against `team` and the unreachable episodes it missed."""
+def floor(mission: api.Mission, team: str, training_seeds: list[int], episodes: int) -> dict:
+    """The floor, the straight evader's arrivals against `team` and the unreachable episodes it missed, on the
+    held-out episodes of each training seed."""
     unreachable, arrived = [], []
-    for s in seeds:
-        result = api.evaluate_policy(mission, team, episodes=episodes, seed=s + HELD_OUT, greedy=True,
-                                     ufv_policy=Straight())
-        unreachable.append(~reachable(mission, episodes, s + HELD_OUT))
+    for root in map(seeds.held_out, training_seeds):
+        result = api.evaluate_policy(mission, team, episodes=episodes, seed=root, greedy=True, ufv_policy=Straight())
+        unreachable.append(~reachable(mission, episodes, root))
         arrived.append(result.outcomes == Outcome.REACHED)
     out, got = np.concatenate(unreachable), np.concatenate(arrived)
     return {"team": team, "floor": rate(out), "straight_reached": rate(got),

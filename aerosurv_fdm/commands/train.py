@@ -61,11 +61,10 @@ def _check_side(args: argparse.Namespace) -> None:
         raise AerosurvError("--against is for --side ufv only (the team a learned evader trains against)")
     if args.side == "ufv" and args.learner:
         raise AerosurvError("--learner chooses the team's learner; --side ufv trains the evader (PPO)")
-    if args.if_blocked and args.opponents == "pool":
-        raise AerosurvError(f"--if-blocked is for --side ufv; the pool's evaders break the tie by the mission's "
-                            f"pool.if_blocked (--set pool.if_blocked={args.if_blocked})")
     if args.if_blocked and args.side != "ufv":
-        raise AerosurvError("--if-blocked is for --side ufv (the learned evader's reward)")
+        why = (f"the pool's evaders take the mission's pool.if_blocked: --set pool.if_blocked={args.if_blocked}"
+               if args.opponents == "pool" else "the learned evader's reward")
+        raise AerosurvError(f"--if-blocked is for --side ufv ({why})")
     if args.greedy and args.side != "ufv":
         raise AerosurvError("--greedy is for --side ufv (how the --against team plays)")
     if args.opponents == "pool" and args.side == "ufv":
