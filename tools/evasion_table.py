@@ -13,21 +13,17 @@ team; this prints that comparison as a markdown table with 95 % Wilson intervals
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from aerosurv_fdm import api
-from aerosurv_fdm.bench.report import wilson
-from aerosurv_fdm.world.base import Outcome
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-HELD_OUT = 4294967297  # seeds.held_out(1): the bench's seed 1, `aerosurv evaluate`'s default for a mission seeded 1
+from rates import rate, shown  # noqa: E402  (tools/rates.py beside this file)
 
-
-def rate(outcomes: np.ndarray, outcome: Outcome) -> str:
-    """'p % [lo, hi]' of one outcome."""
-    k, n = int(np.sum(outcomes == outcome)), len(outcomes)
-    lo, hi = wilson(k, n)
-    return f"{100 * k / n:.2f} [{100 * lo:.2f}, {100 * hi:.2f}]"
+from aerosurv_fdm import api, seeds  # noqa: E402
+from aerosurv_fdm.world.base import Outcome  # noqa: E402
 
 
 def main() -> None:
@@ -36,7 +32,8 @@ def main() -> None:
     p.add_argument("--policy", required=True)
     p.add_argument("--ufv-policy", required=True)
     p.add_argument("--episodes", type=int, default=3000)
-    p.add_argument("--seed", type=int, default=HELD_OUT)
+    p.add_argument("--seed", type=int, default=seeds.held_out(1),
+                   help="root seed of the episodes (default: the held-out episodes of a mission seeded 1)")
     p.add_argument("--figure", default=None, help="PNG of one episode against both UFVs")
     p.add_argument("--episode", type=int, default=0, help="the episode --figure draws")
     args = p.parse_args()
@@ -49,7 +46,8 @@ def main() -> None:
                                      greedy=True,
                                      record=args.episode + 1 if args.figure else 0)
         drawn.append((name.split(" `")[0], result))
-        cells = [rate(result.outcomes, o) for o in (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED,
+        outcomes = np.asarray(result.outcomes)
+        cells = [shown(rate(outcomes == o)) for o in (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED,
                                                     Outcome.TIMEOUT)]
         print(f"| {name} | " + " | ".join(cells) + " |")
     if args.figure:

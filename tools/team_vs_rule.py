@@ -27,10 +27,9 @@ sys.path.insert(0, str(ROOT / "tools"))
 from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py beside this file)
 
 from aerosurv_fdm import api  # noqa: E402
+from aerosurv_fdm import seeds as root_seeds  # noqa: E402
 from aerosurv_fdm.errors import run_tool  # noqa: E402
 from aerosurv_fdm.world.base import Outcome  # noqa: E402
-
-HELD_OUT = 2**32  # evaluation seed = training seed + HELD_OUT (as `aerosurv bench`)
 
 
 def trained_team(mission: api.Mission, seed: int, runs: Path) -> tuple[Path, dict[str, float]]:
@@ -56,9 +55,10 @@ def compare(name: str, seeds: list[int], episodes: int, rules: list[str], runs: 
     rows, pooled = [], {"team": [], **{r: [] for r in rules}}
     for seed in seeds:
         run_dir, times = trained_team(mission, seed, runs)
-        row = {"seed": seed, "eval_seed": seed + HELD_OUT, "run": str(run_dir.relative_to(runs.parent)), **times}
+        eval_seed = root_seeds.held_out(seed)
+        row = {"seed": seed, "eval_seed": eval_seed, "run": str(run_dir.relative_to(runs.parent)), **times}
         for who, spec, greedy in [("team", str(run_dir), True)] + [(r, r, False) for r in rules]:
-            hits = successes(mission, spec, seed + HELD_OUT, episodes, greedy)
+            hits = successes(mission, spec, eval_seed, episodes, greedy)
             pooled[who].append(hits)
             row[who] = rate(hits)
         rows.append(row)
