@@ -23,7 +23,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from rates import markdown, rate, shown  # noqa: E402  (tools/rates.py and tools/reachability.py beside this file)
+from exploitability import held_out  # noqa: E402  (tools/exploitability.py, rates.py, reachability.py beside this file)
+from rates import markdown, rate, shown  # noqa: E402
 from reachability import reachable  # noqa: E402
 
 from aerosurv_fdm import api, seeds  # noqa: E402
@@ -43,12 +44,9 @@ class Straight:
 def floor(mission: api.Mission, team: str, training_seeds: list[int], episodes: int) -> dict:
     """The floor, the straight evader's arrivals against `team` and the unreachable episodes it missed, on the
     held-out episodes of each training seed."""
-    unreachable, arrived = [], []
-    for root in map(seeds.held_out, training_seeds):
-        result = api.evaluate_policy(mission, team, episodes=episodes, seed=root, greedy=True, ufv_policy=Straight())
-        unreachable.append(~reachable(mission, episodes, root))
-        arrived.append(result.outcomes == Outcome.REACHED)
-    out, got = np.concatenate(unreachable), np.concatenate(arrived)
+    out = np.concatenate([~reachable(mission, episodes, seeds.held_out(s)) for s in training_seeds])
+    got = np.concatenate([r.outcomes for r in held_out(mission, team, training_seeds, episodes, Straight())]
+                         ) == Outcome.REACHED
     return {"team": team, "floor": rate(out), "straight_reached": rate(got),
             "unreachable_not_reached": int(np.sum(out & ~got))}
 

@@ -16,8 +16,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from rates import rate, shown  # noqa: E402  (tools/rates.py beside this file)
@@ -46,8 +44,7 @@ def main() -> None:
                                      greedy=True,
                                      record=args.episode + 1 if args.figure else 0)
         drawn.append((name.split(" `")[0], result))
-        outcomes = np.asarray(result.outcomes)
-        cells = [shown(rate(outcomes == o)) for o in (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED,
+        cells = [shown(rate(result.outcomes == o)) for o in (Outcome.SUCCESS, Outcome.REACHED, Outcome.ESCAPED,
                                                     Outcome.TIMEOUT)]
         print(f"| {name} | " + " | ".join(cells) + " |")
     if args.figure:
